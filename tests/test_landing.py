@@ -120,6 +120,26 @@ def test_drift_trips_the_probe_over_the_rim_and_friction_stops_it():
     assert 0.01 < motion["displacement_m"] < 0.2
 
 
+def test_rocking_on_the_flat_has_the_rolling_pendulum_period():
+    """A gentle tilted touchdown (3 deg, 0.05 m/s, no air) leaves a 2 mm dent, and the probe then rocks on
+    the flat by rolling its foredome sphere: small-amplitude period 2 pi sqrt((I + m h^2) / (m g l)), with
+    l the CoM-to-sphere-centre distance and h = R - l the CoM height above the contact (within 2 %), and
+    almost no loss per swing (MuJoCo contacts roll without slip)."""
+    m = drop(speed=0.05, tilt_deg=3.0, duration_s=12.0, aero=False)
+    assert m.crater["depth_m"] < 0.005
+    motion = landing_motion(m)
+    half = np.array(motion["wobble_half_periods_s"][1:])
+    body = m.fm.body_id["dm"]
+    inertia, mass = m.m.body_inertia[body][1], m.fm.physical_mass(DM)
+    r_nose, arm = m.fm.soil.nose_radius_m, m.fm.dome_center_x
+    period = 2.0 * math.pi * math.sqrt((inertia + mass * (r_nose - arm) ** 2) / (mass * 1.354 * arm))
+    assert len(half) >= 4
+    assert 2.0 * np.mean(half) == pytest.approx(period, rel=0.02)
+    peaks = motion["wobble_rate_peaks_rad_s"]
+    per_swing = (peaks[-1] / peaks[1]) ** (1.0 / (len(peaks) - 2))
+    assert 0.95 < per_swing < 1.0
+
+
 def test_default_mission_lands_on_the_soil_law():
     """The whole default flight: the summary's impact figures come from the MuJoCo run, the impact frame is
     the 3-DoF's columns plus the penetrometer at >= 10 kHz over 1 s, the HASI piezo buffer covers -0.5 to

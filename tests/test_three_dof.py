@@ -1,4 +1,5 @@
 """3-DoF entry and descent: analytic limits, conservation, convergence and the on-board event logic."""
+import copy
 import math
 
 import numpy as np
@@ -158,3 +159,20 @@ def test_impact_speed_is_the_last_flight_row_even_when_the_impact_epoch_row_is_o
     s = td.summarise(tr, default_flight.events, 3, 0.0, 0)
     assert s["impact_speed_m_s"] == pytest.approx(default_flight.summary["impact_speed_m_s"], rel=0.01)
     assert s["impact_speed_m_s"] > 4.0
+
+
+def test_impact_pulse_is_driven_by_the_touchdown_speed_even_when_the_impact_epoch_row_is_on_the_surface(
+        default_flight):
+    """Regression: the 1-DoF pulse takes the last flight row's vertical speed, not the surface row's 0, so the
+    default flight gives a damp-sand pulse inside the preset's documented ranges."""
+    from hsds_mj.surface import load_preset_ranges
+    from hsds_mj.trajectory.landing import attach_impact
+    r = copy.deepcopy(default_flight)
+    i = int((r.truth["et_s"] - r.event_et("impact")).abs().idxmin())
+    r.truth.loc[i, ["phase", "vertical_speed_m_s"]] = ["surface", 0.0]
+    s = attach_impact(r, load_scenario()).summary
+    ranges = load_preset_ranges()["damp_sand"]
+    lo, hi = ranges["peak_decel_m_s2"]
+    assert lo <= s["impact_peak_decel_m_s2"] <= hi
+    lo, hi = ranges["max_penetration_m"]
+    assert lo <= s["penetration_m"] <= hi

@@ -30,6 +30,11 @@ OVERLAP_S = 240.0
 ENTRY_MODEL_SIGMA_M = 300.0
 #: Handover vertical-speed sigma [m/s] (E: the 1 Hz accelerometer under-samples the main inflation).
 HANDOVER_SPEED_SIGMA_M_S = 5.0
+#: Alternations of interface-state adjustment and descent fusion at most, and the change of the adjusted
+#: state (m, m, m, m/s, m/s, m/s) below which they stop. From the nominal arc's fusion, one pass can be
+#: kilometres off (the first fusion sits ~17 km low at the top on the default dataset); the second settles.
+MAX_MERGE_PASSES = 4
+MERGE_TOLERANCE = np.array([10.0, 10.0, 10.0, 0.01, 0.01, 0.01])
 #: Events that change the canopy configuration (a new ballistic factor after each) and events whose
 #: transients the drag law does not follow (the measured deceleration is used within EVENT_WINDOW_S).
 CONFIG_EVENTS = ("front_shield_release", "main_release")
@@ -157,11 +162,19 @@ def reconstruct_dataset(directory) -> tuple[pd.DataFrame, dict]:
         f = entry.integrate_entry(x[:3], x[3:], env, acc_entry, wind).frame()
         return np.interp(t_ov, f["et_s"], f["altitude_m"]) - np.interp(t_ov, grid, z)
 
-    # the overlap residuals share the entry arc's errors: counted as one measurement (fully correlated)
-    x_adj, _ = merge.adjust_initial_state(x_nom, cov0, residual, sigma_entry(t_ov) * math.sqrt(len(t_ov)))
-    arc = entry.integrate_entry(x_adj[:3], x_adj[3:], env, acc_entry, wind)
+    # The overlap residuals share the entry arc's errors: counted as one measurement (fully correlated).
+    # The fused descent depends on the arc (its horizontal velocity at the hand-over enters the drag law),
+    # so adjustment and fusion alternate until the adjusted state settles (each adjustment is from the
+    # nominal state, with its prior).
+    x_adj = x_nom
+    for _ in range(MAX_MERGE_PASSES):
+        x_prev = x_adj
+        x_adj, _ = merge.adjust_initial_state(x_nom, cov0, residual, sigma_entry(t_ov) * math.sqrt(len(t_ov)))
+        arc = entry.integrate_entry(x_adj[:3], x_adj[3:], env, acc_entry, wind)
+        z, q, beta, _, drag = fuse(arc, q)
+        if np.all(np.abs(x_adj - x_prev) < MERGE_TOLERANCE):
+            break
     fa = arc.frame()
-    z, q, beta, _, drag = fuse(arc, q)
     w = np.gradient(z, grid)
     lat0, lon0, u0, v0, _ = arc.ground_velocity(grid[0])
     lat, lon, _, _ = merge.drift(grid, lat0, lon0, u0, v0, u_wind, w, drag, z, env.terrain_height_m, env.omega_rad_s)

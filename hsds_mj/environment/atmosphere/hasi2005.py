@@ -36,7 +36,13 @@ DESCENT_DEPARTURE = 0.018
 #: Same over the entry table (158-1380 km). Measured: 0.252 at 1228 km. The integrated pressure is high
 #: everywhere: by 2.8 % at 158 km (the two HASI tables disagree there), growing to 12 % at 500 km and
 #: 25 % above 1000 km, i.e. ~1.1 % in mean scale height over the 20 e-foldings above 158 km: the entry
-#: product was derived from the drag density with its own M and g (data README).
+#: product was derived from the drag density with its own M and g (data README): its pressure gradient
+#: implies M g ~1.3 % above ours (M 27.7-28.3 g/mol with g = GM/r^2). Tried (2026-12-14, not kept): the
+#: entry levels' hydrostatic temperature T = -M g / (R d ln P_tab/dz) (1.3-3 K below T_tab) brings the
+#: departure to a constant 2.8 % (the 158 km junction) and the density to the tabulated gradient's; it
+#: moves t0 by -0.28 s and the peak by +1.1 %, and drops the default noise-free reconstruction below the
+#: order-of-magnitude test (RMS 3.2 m vs noisy 14.6 m: the main-canopy beta is weakly constrained above
+#: the main release), so it waits for a better-constrained reconstruction.
 ENTRY_DEPARTURE = 0.28
 #: The shipped measured tables (``hsds_mj/data/titan``).
 DATA_DIR = Path(__file__).resolve().parents[2] / "data" / "titan"

@@ -1,7 +1,9 @@
 """Campaign throughput: runs per second of a 3-DoF campaign in this process (1 worker), in 2 local
 processes and on a 2-process Dask LocalCluster, with the measured speed-ups from 1 to 2 workers (on a
 machine with fewer than 2 idle cores the load average printed explains a lower figure); then
-the same for 6-DoF runs when hsds_mj.flight6dof works (else it says why it is skipped).
+the same for 6-DoF runs when hsds_mj.flight6dof works (else it says why it is skipped), and the 6-DoF runs
+flown as one batch in this process (hsds_mj.flight6dof.batch) with their MuJoCo stepping on 1 and on 2
+threads.
 
     python benchmarks/bench_campaign.py [--runs N] [--runs-6dof M]
 """
@@ -47,6 +49,11 @@ def main():
         return
     one6 = report("6-DoF", a.runs_6dof, dof=6)
     print(f"6-DoF run costs {one3 / one6:.1f}x a 3-DoF run")
+    b1 = rate(a.runs_6dof, 6, batch=a.runs_6dof, threads=1)
+    b2 = rate(a.runs_6dof, 6, batch=a.runs_6dof, threads=2)
+    print(f"6-DoF, {a.runs_6dof} runs in one batch in this process: 1 thread {b1:.3f} runs/s "
+          f"({b1 / one6:.2f}x the runs flown one by one); 2 threads {b2:.3f} runs/s = {b2 / b1:.2f}x "
+          f"(load average {os.getloadavg()[0]:.2f} at the end)")
 
 
 if __name__ == "__main__":

@@ -49,17 +49,23 @@ def simulate(scenario=None, *, out=None, dof: int | None = None, seed: int | Non
 def generate(scenario=None, *, out, seed: int | None = None, dof: int | None = None,
              overwrite: bool = False, progress: bool = False) -> Path:
     """The whole pipeline: simulate, sense, and write the dataset folder ``out``. Returns its path."""
-    from .io.dataset import write_dataset_from_flight
-    from .sensing import sense
-    from .trajectory.setup import seed_streams
     sc = resolve_scenario(scenario, seed=seed, dof=dof)
     out = Path(out)
     if out.exists() and not overwrite:
         raise InputError("<command line>", "--out", str(out), "a folder that does not exist yet (or --overwrite)")
-    result = fly(sc, progress=progress)
-    streams = seed_streams(sc.info.master_seed)
-    data = sense(result.truth, result.events, sc, streams["sensors"], impact=result.impact, sites=result.sites)
-    return write_dataset_from_flight(out, result, sc, data, overwrite=overwrite)
+    return write_flown(sc, fly(sc, progress=progress), out, overwrite=overwrite)
+
+
+def write_flown(scenario: Scenario, result: FlightResult, out, overwrite: bool = False) -> Path:
+    """The rest of ``generate`` once ``scenario`` is flown (``result``): sense, and write the dataset folder
+    ``out``. Returns its path."""
+    from .io.dataset import write_dataset_from_flight
+    from .sensing import sense
+    from .trajectory.setup import seed_streams
+    streams = seed_streams(scenario.info.master_seed)
+    data = sense(result.truth, result.events, scenario, streams["sensors"], impact=result.impact,
+                 sites=result.sites)
+    return write_dataset_from_flight(Path(out), result, scenario, data, overwrite=overwrite)
 
 
 SPREAD_KEYS = ("t0_altitude_m", "peak_axial_decel_m_s2", "descent_duration_s", "landing_latitude_deg",

@@ -20,7 +20,7 @@ from tqdm import tqdm
 
 from .. import __version__
 from ..errors import InputError, SimulationError
-from ..pipeline import fly, generate, resolve_scenario
+from ..pipeline import fly, resolve_scenario, write_flown
 from ..scenario import scenario_to_dict, scenario_with
 from ..scenario.schema import Scenario
 from ..trajectory.dispersions import dispersed_scenario, draw_inputs, sample_seed
@@ -36,38 +36,86 @@ _TCP = re.compile(r"tcp://(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):[0-9]{1,5}")
 _PACKAGES = ("numpy", "scipy", "pandas", "pyarrow", "mujoco", "dask", "distributed")
 
 
-def run_one(scenario: Scenario, root, k: int, fail: bool = False, dataset_dir: str | None = None) -> dict:
-    """Fly run k of a campaign and return its row; an exception becomes a row with status 'failed'.
-    ``fail`` is the test hook behind ``run_campaign(fail_runs=...)``: the run raises before it flies."""
+def _failed(row: dict, exc: BaseException) -> dict:
+    return row | {"status": "failed", "error": f"{type(exc).__name__}: {exc}"}
+
+
+def _drawn(scenario: Scenario, root, k: int) -> tuple[dict, Scenario | None]:
+    """Run k's row so far (its drawn inputs) and scenario; a failed row and None for an invalid draw."""
     row = {"run": k}
     try:
         overrides, sck = dispersed_scenario(scenario, root, k)
     except Exception as exc:  # noqa: BLE001 - an invalid draw is a failed run, recorded with its reason
-        return row | {"status": "failed", "error": f"{type(exc).__name__}: {exc}"}
-    row.update({input_column(key): value for key, value in overrides.items()})
+        return _failed(row, exc), None
+    return row | {input_column(key): value for key, value in overrides.items()}, sck
+
+
+def _forced_failure() -> SimulationError:
+    return SimulationError(0.0, "entry", "forced failure (run_campaign fail_runs test hook)")
+
+
+def _flown(row: dict, sck: Scenario, result, dataset_dir: str | None) -> dict:
+    """The row of a flown run from its FlightResult (or the exception that stopped it), its dataset
+    written to ``dataset_dir`` if given."""
+    if isinstance(result, BaseException):
+        return _failed(row, result)
     try:
-        if fail:
-            raise SimulationError(0.0, "entry", "forced failure (run_campaign fail_runs test hook)")
         if dataset_dir is None:
-            summary = fly(sck).summary
+            summary = result.summary
         else:
-            path = generate(sck, out=dataset_dir, overwrite=True)
+            path = write_flown(sck, result, dataset_dir, overwrite=True)
             summary = json.loads((Path(path) / "summary.json").read_text())
     except Exception as exc:  # noqa: BLE001 - a failed run must not stop the campaign
-        return row | {"status": "failed", "error": f"{type(exc).__name__}: {exc}"}
+        return _failed(row, exc)
     return row | {c: summary.get(c) for c in OUTPUT_COLUMNS} | {"status": "ok", "error": None}
+
+
+def run_one(scenario: Scenario, root, k: int, fail: bool = False, dataset_dir: str | None = None) -> dict:
+    """Fly run k of a campaign and return its row; an exception becomes a row with status 'failed'.
+    ``fail`` is the test hook behind ``run_campaign(fail_runs=...)``: the run raises before it flies."""
+    row, sck = _drawn(scenario, root, k)
+    if sck is None:
+        return row
+    try:
+        if fail:
+            raise _forced_failure()
+        result = fly(sck)
+    except Exception as exc:  # noqa: BLE001 - a failed run must not stop the campaign
+        return _failed(row, exc)
+    return _flown(row, sck, result, dataset_dir)
+
+
+def run_batch(tasks: list[tuple], threads: int = 1) -> list[dict]:
+    """The rows of ``run_one(*task)`` for each task, in order. 6-DoF runs are flown together in this
+    process, their MuJoCo stepping on ``threads`` threads (hsds_mj.flight6dof.batch); the rows are the
+    same, bit for bit."""
+    if len(tasks) == 1 or tasks[0][0].simulation.dof != 6:
+        return [run_one(*task) for task in tasks]
+    from ..flight6dof.batch import simulate_together
+    drawn = [_drawn(sc, root, k) for sc, root, k, _, _ in tasks]
+    flying = [i for i, (task, (_, sck)) in enumerate(zip(tasks, drawn)) if sck is not None and not task[3]]
+    results = dict(zip(flying, simulate_together([drawn[i][1] for i in flying], threads)))
+    rows = []
+    for i, (task, (row, sck)) in enumerate(zip(tasks, drawn)):
+        if sck is None:
+            rows.append(row)
+        elif task[3]:
+            rows.append(_failed(row, _forced_failure()))
+        else:
+            rows.append(_flown(row, sck, results[i], task[4]))
+    return rows
 
 
 @contextmanager
 def _serial(workers, scheduler):
-    yield lambda tasks: (run_one(*task) for task in tasks)
+    yield lambda batches: (run_batch(*batch) for batch in batches)
 
 
 @contextmanager
 def _processes(workers, scheduler):
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
     try:
-        yield lambda tasks: (f.result() for f in as_completed([pool.submit(run_one, *task) for task in tasks]))
+        yield lambda batches: (f.result() for f in as_completed([pool.submit(run_batch, *b) for b in batches]))
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
 
@@ -92,8 +140,8 @@ def _dask(workers, scheduler):
                 raise InputError(_CLI, "--scheduler", scheduler,
                                  f"the address of a running Dask scheduler ({exc})") from None
 
-        def rows(tasks):
-            for fut in dask_completed([client.submit(run_one, *task, pure=False) for task in tasks]):
+        def rows(batches):
+            for fut in dask_completed([client.submit(run_batch, *b, pure=False) for b in batches]):
                 yield fut.result()
                 fut.release()
         yield rows
@@ -133,11 +181,10 @@ def campaign_run_scenario(campaign_dir, k: int) -> Scenario:
     return dispersed_scenario(base, seed_streams(base.info.master_seed)["dispersions"], k)[1]
 
 
-def _check_arguments(runs, workers, scheduler, fail_runs):
-    if isinstance(runs, bool) or not isinstance(runs, int) or runs < 1:
-        raise InputError(_CLI, "--runs", runs, "a positive whole number")
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise InputError(_CLI, "--workers", workers, "a positive whole number")
+def _check_arguments(runs, workers, scheduler, fail_runs, batch, threads):
+    for key, value in (("--runs", runs), ("--workers", workers), ("--batch", batch), ("--threads", threads)):
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise InputError(_CLI, key, value, "a positive whole number")
     if scheduler is not None and scheduler != "local" and not _TCP.fullmatch(str(scheduler)):
         raise InputError(_CLI, "--scheduler", scheduler, "'local' or the address tcp://HOST:PORT of a Dask scheduler")
     bad = [k for k in fail_runs if isinstance(k, bool) or not isinstance(k, int) or not 0 <= k < runs]
@@ -192,27 +239,32 @@ def _check_same_scenario(path, recorded: dict, sc: Scenario):
 
 def run_campaign(scenario=None, *, runs: int, out, workers: int = 1, scheduler: str | None = None,
                  dof: int | None = None, resume: bool = False, datasets: bool = False, progress: bool = False,
-                 fail_runs: tuple = ()) -> Path:
+                 fail_runs: tuple = (), batch: int = 1, threads: int = 1) -> Path:
     """Fly ``runs`` dispersed runs of a scenario (a Scenario, a path or None: the packaged default) and
     write the campaign folder ``out``: campaign.json, runs.parquet, summary.json, plots/ (and
     datasets/run_KKKKK/ with ``datasets``). ``workers`` local processes (1: this process), or Dask with
     ``scheduler`` 'local' (a LocalCluster of ``workers`` single-thread processes) or 'tcp://HOST:PORT'
     (a running cluster, which must see the package and, with ``datasets``, the folder). ``resume``
     continues the campaign in ``out`` without repeating or losing a run (settings left at their
-    defaults take the campaign's own). ``fail_runs``: run indices forced to fail (a test hook).
-    Returns ``out``."""
+    defaults take the campaign's own). ``fail_runs``: run indices forced to fail (a test hook). 6-DoF runs
+    go to the executor in batches of ``batch`` consecutive runs, each flown together in one process with
+    its MuJoCo stepping on ``threads`` threads (same rows; docs/campaign.md). Returns ``out``."""
     fail_runs = tuple(fail_runs)
-    _check_arguments(runs, workers, scheduler, fail_runs)
+    _check_arguments(runs, workers, scheduler, fail_runs, batch, threads)
     out = Path(out).expanduser().resolve()
     record, new = _campaign_record(scenario, runs, out, dof, resume, datasets, fail_runs)
     sc = scenario_from_record(record, out / CAMPAIGN_FILE)
     root = seed_streams(sc.info.master_seed)["dispersions"]
     schema = run_schema(draw_inputs(sc, sample_seed(root, 0)))
+    if sc.simulation.dof != 6 and (batch, threads) != (1, 1):
+        key, value = ("--batch", batch) if batch != 1 else ("--threads", threads)
+        raise InputError(_CLI, key, value, "1 in a 3-DoF campaign (batches share MuJoCo stepping: 6-DoF only)")
     datasets, fail_runs = record["datasets"], set(record["fail_runs"])
     done = finished_runs(out)
     failed = int((load_runs(out)["status"] != "ok").sum()) if done else 0
-    tasks = [(sc, root, k, k in fail_runs, str(out / DATASETS_DIR / f"run_{k:05d}") if datasets else None)
-             for k in range(runs) if k not in done]
+    todo = [(sc, root, k, k in fail_runs, str(out / DATASETS_DIR / f"run_{k:05d}") if datasets else None)
+            for k in range(runs) if k not in done]
+    tasks = [(todo[i:i + batch], threads) for i in range(0, len(todo), batch)]
     serial = not tasks or (not scheduler and (workers == 1 or len(tasks) == 1))
     executor = _serial if serial else (_dask if scheduler else _processes)
     with executor(min(workers, max(len(tasks), 1)), scheduler) as rows:
@@ -221,13 +273,14 @@ def run_campaign(scenario=None, *, runs: int, out, workers: int = 1, scheduler: 
             write_campaign_file(out, record)
         if datasets:
             (out / DATASETS_DIR).mkdir(exist_ok=True)
-        with tqdm(total=runs, initial=runs - len(tasks), desc="campaign", unit="run", disable=not progress,
+        with tqdm(total=runs, initial=runs - len(todo), desc="campaign", unit="run", disable=not progress,
                   postfix={"failed": failed}) as bar:
-            for row in rows(tasks):
-                write_part(out, row, schema)
-                failed += row["status"] != "ok"
-                bar.set_postfix(failed=failed, refresh=False)
-                bar.update(1)
+            for batch_rows in rows(tasks):
+                for row in batch_rows:
+                    write_part(out, row, schema)
+                    failed += row["status"] != "ok"
+                    bar.set_postfix(failed=failed, refresh=False)
+                    bar.update(1)
     consolidate(out, schema)
     write_summary(out, load_runs(out), sc.surface.elevation_m, sc.entry.fpa_deg)
     return out
@@ -247,6 +300,10 @@ def add_campaign_parser(subparsers) -> argparse.ArgumentParser:
     p.add_argument("--scheduler", default=None,
                    help="'local' (a Dask LocalCluster of --workers processes) or tcp://HOST:PORT (a running one)")
     p.add_argument("--dof", type=int, choices=(3, 6), default=None, help="3 or 6 degrees of freedom")
+    p.add_argument("--batch", type=int, default=1,
+                   help="6-DoF: runs flown together in one process per task (default 1: each alone)")
+    p.add_argument("--threads", type=int, default=1,
+                   help="6-DoF: threads stepping a batch's MuJoCo models (default 1)")
     p.add_argument("--resume", action="store_true", help="continue the interrupted campaign in --out")
     p.add_argument("--datasets", action="store_true", help="also write each run's full dataset")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -257,7 +314,7 @@ def cli_campaign(args) -> int:
     """``hsds campaign``: run the campaign and print one line about it."""
     out = run_campaign(args.scenario, runs=args.runs, out=args.out, workers=args.workers,
                        scheduler=args.scheduler, dof=args.dof, resume=args.resume, datasets=args.datasets,
-                       progress=not args.quiet and sys.stderr.isatty())
+                       progress=not args.quiet and sys.stderr.isatty(), batch=args.batch, threads=args.threads)
     s = json.loads((out / SUMMARY_FILE).read_text())
     print(f"campaign of {s['runs']} runs ({s['failed']} failed) written to {out}")
     return 0

@@ -72,6 +72,19 @@ class Timesteps:
     dense_altitude_m: float = 1500.0     # below this, 20 Hz (1 km arming and impact within 60 s)
 
 
+@dataclass(frozen=True)
+class Chunk:
+    """One output interval: from ``t`` to ``t_stop`` [s] in ``n`` steps (``fine``: single recorded steps),
+    ending on timer event ``name`` when ``t_stop`` reaches ``t_timer``."""
+
+    t: float
+    t_stop: float
+    n: int
+    fine: bool
+    t_timer: float
+    name: str | None
+
+
 class Mission:
     """One 6-DoF flight. ``run()`` flies the default mission; tests use ``configure``/``place_train`` and
     ``run_until`` for single phases started from a given state. Creating one installs the compiled
@@ -394,6 +407,34 @@ class Mission:
 
     def chunk(self, t_end=math.inf):
         """Advance one output interval (stopping on timers and ``t_end``), then check and record."""
+        c = self.plan_chunk(t_end)
+        self.step_chunk(c)
+        self.finish_chunk(c)
+
+    def begin(self):
+        """What ``run`` does before its first chunk: the entry references kept, the interface recorded."""
+        self._r0_bf = self.r_bf()
+        self._v0 = float(np.linalg.norm(self.d.qvel[0:3] - self.wind_world(self.altitude(), self.r_bf())))
+        self.times["entry_interface"] = 0.0
+        self._rec_alt_prev, self._rec_apex_prev, self._v_prev = self.altitude(), math.inf, self.d.qvel[0:3].copy()
+        self.record(self.specific_force_world())
+
+    def chunk_end(self) -> float | None:
+        """The ``t_end`` of ``run``'s next chunk (``end`` once known, else max_duration_s), None once the
+        flight is over; SimulationError at max_duration_s without an impact."""
+        if "end" in self.times:
+            return self.times["end"] if self.d.time < self.times["end"] - 1e-9 else None
+        if self.d.time >= self.sc.simulation.max_duration_s - 1e-9:
+            raise SimulationError(self.d.time, PHASE_NAMES[self.phase], "no impact before max_duration_s")
+        return self.sc.simulation.max_duration_s
+
+    def conclude(self) -> Mission:
+        """What ``run`` does after its last chunk."""
+        self.times["peak_deceleration"] = self.peak[1]
+        return self
+
+    def plan_chunk(self, t_end=math.inf) -> Chunk:
+        """The next output interval (stopping on timers and ``t_end``); sets the timestep that steps it."""
         t = self.d.time
         dt = self.dt_nominal(t)
         spacing = self.sample_spacing(t, dt)
@@ -402,17 +443,26 @@ class Mission:
         t_stop = min(t_next, t_timer, t_end)
         n = max(1, math.ceil((t_stop - t) / dt - 1e-9))
         self.m.opt.timestep = (t_stop - t) / n
-        if self.ground_set and dt <= self.ts.impact_s * self.ts.scale * (1.0 + 1e-9):
-            self._fine_steps(n)
+        fine = self.ground_set and dt <= self.ts.impact_s * self.ts.scale * (1.0 + 1e-9)
+        return Chunk(t, t_stop, n, fine, t_timer, name)
+
+    def step_chunk(self, c: Chunk):
+        """The MuJoCo steps of chunk ``c`` (single recorded steps through the impact). Touches only this
+        mission's model and data, so missions may step at the same time on different threads."""
+        if c.fine:
+            self._fine_steps(c.n)
         else:
-            mujoco.mj_step(self.m, self.d, nstep=n)
-        self.d.time = t_stop
-        self.steps += n
+            mujoco.mj_step(self.m, self.d, nstep=c.n)
+
+    def finish_chunk(self, c: Chunk):
+        """After the steps of chunk ``c``: guards, timer events, event logic and the record."""
+        self.d.time = c.t_stop
+        self.steps += c.n
         self.guard()
         mujoco.mj_forward(self.m, self.d)
-        if name is not None and t_stop >= t_timer:
-            self.fire(name, t_stop)
-        self.after_chunk(t, t_stop)
+        if c.name is not None and c.t_stop >= c.t_timer:
+            self.fire(c.name, c.t_stop)
+        self.after_chunk(c.t, c.t_stop)
 
     def _fine_steps(self, n):
         """``n`` single steps, each recorded (FINE_COLUMNS, quantities of the step's start state: qacc and
@@ -632,20 +682,11 @@ class Mission:
 
     def run(self, progress=None):
         """Fly from the interface to ``end``; ``progress(t_s)`` is called every 600 s of flight if given."""
-        self._r0_bf = self.r_bf()
-        self._v0 = float(np.linalg.norm(self.d.qvel[0:3] - self.wind_world(self.altitude(), self.r_bf())))
-        self.times["entry_interface"] = 0.0
-        self._rec_alt_prev, self._rec_apex_prev, self._v_prev = self.altitude(), math.inf, self.d.qvel[0:3].copy()
-        self.record(self.specific_force_world())
-        t_max = self.sc.simulation.max_duration_s
+        self.begin()
         last = 0.0
-        while "end" not in self.times or self.d.time < self.times["end"] - 1e-9:
-            t_end = self.times.get("end", t_max)
+        while (t_end := self.chunk_end()) is not None:
             self.chunk(t_end)
-            if self.d.time >= t_max - 1e-9 and "end" not in self.times:
-                raise SimulationError(self.d.time, PHASE_NAMES[self.phase], "no impact before max_duration_s")
             if progress is not None and self.d.time - last > 600.0:
                 last = self.d.time
                 progress(last)
-        self.times["peak_deceleration"] = self.peak[1]
-        return self
+        return self.conclude()

@@ -38,8 +38,7 @@ def _same_flight(a: Mission, b: Mission):
     assert a.steps == b.steps and a.times == b.times and a.phase == b.phase
     assert np.array(a.rec).tobytes() == np.array(b.rec).tobytes()
     assert a.fine_frame().tobytes() == b.fine_frame().tobytes()
-    sa, sb = result_of(a, 0.0).summary, result_of(b, 0.0).summary
-    assert {k: v for k, v in sa.items() if k != "wall_time_s"} == {k: v for k, v in sb.items() if k != "wall_time_s"}
+    assert result_of(a, 0.0).summary == result_of(b, 0.0).summary
 
 
 def test_missions_flown_together_match_each_flown_alone_and_a_failing_one_stops_only_itself(short):

@@ -13,10 +13,17 @@ from .pipeline import generate, simulate, simulate_samples  # noqa: E402
 from .scenario import load_scenario, scenario_with  # noqa: E402
 
 __all__ = ["generate", "simulate", "simulate_samples", "load_scenario", "scenario_with", "read_dataset",
-           "__version__"]
+           "touchdown", "__version__"]
 
 
 def read_dataset(path):
     """Read a dataset folder (ours, or real archive .DAT files) into pandas objects."""
     from .io.dataset import read_dataset as _read
     return _read(path)
+
+
+def touchdown(scenario=None, **kwargs):
+    """Drop the descent module alone onto a surface (6-DoF) and compare its landing with the real one;
+    see hsds_mj.flight6dof.touchdown.touchdown for the keywords (surface, params, drift_m_s, ...)."""
+    from .flight6dof.touchdown import touchdown as _touchdown
+    return _touchdown(scenario, **kwargs)

@@ -58,6 +58,20 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--fit", default=None,
                    help="comma-separated parameter names to fit (default: the preset's strengths and modulus)")
 
+    p = sub.add_parser("touchdown", help="drop the descent module onto a surface (6-DoF) and compare the landing "
+                                         "with the real one")
+    _scenario_arg(p)
+    p.add_argument("--surface", default=None, help="surface preset (default: the scenario's)")
+    p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                   help="soil-law override, repeatable (e.g. unload_modulus_pa=2e6)")
+    p.add_argument("--speed-m-s", type=float, default=None, help="downward speed at touchdown (default: reference)")
+    p.add_argument("--drift-m-s", default="0,0", help="horizontal velocity at touchdown, east,north (default 0,0)")
+    p.add_argument("--tilt-deg", type=float, default=0.0, help="axis tilt at touchdown (default 0)")
+    p.add_argument("--mass-kg", type=float, default=None, help="descent-module mass (default: the model's)")
+    p.add_argument("--duration-s", type=float, default=12.0, help="flown time from the drop (default 12)")
+    p.add_argument("--out", default=None, help="CSV of the motion from first contact")
+    p.add_argument("--json", action="store_true", help="print every figure as JSON instead of the table")
+
     p = sub.add_parser("render", help="offscreen MP4 time-lapse of the descent (and PNG stills at events)")
     p.add_argument("source", nargs="?", default=None,
                    help="dataset folder, or scenario TOML to simulate (default: the packaged scenario)")
@@ -172,6 +186,48 @@ def _cmd_tune_impact(a):
     return 0
 
 
+def _floats(text, key, n):
+    try:
+        values = tuple(float(v) for v in text.split(","))
+    except ValueError:
+        values = ()
+    if len(values) != n:
+        raise InputError("command line", key, text, f"{n} comma-separated numbers")
+    return values
+
+
+def _cmd_touchdown(a):
+    import math
+    import os
+
+    from .flight6dof.touchdown import touchdown
+    from .scenario import load_scenario
+    params = {}
+    for item in a.param:
+        name, sep, value = item.partition("=")
+        if not sep:
+            raise InputError("command line", "--param", item, "NAME=VALUE, NAME a soil-law parameter")
+        params[name.strip()] = _floats(value, f"--param {name.strip()}", 1)[0]
+    sc = load_scenario(a.scenario) if a.scenario else None
+    res = touchdown(sc, surface=a.surface, params=params, speed_m_s=a.speed_m_s,
+                    drift_m_s=_floats(a.drift_m_s, "--drift-m-s", 2), tilt_deg=a.tilt_deg, mass_kg=a.mass_kg,
+                    duration_s=a.duration_s)
+    if a.out:
+        out = Path(a.out)
+        tmp = out.with_name(f".{out.name}.partial")
+        res.motion_frame().to_csv(tmp, index=False, float_format="%.6g")
+        os.replace(tmp, out)
+    if a.json:
+        figures = {k: v for k, v in res.figures().items() if not isinstance(v, list)}
+        print(json.dumps({k: (None if isinstance(v, float) and not math.isfinite(v) else v)
+                          for k, v in figures.items()}, indent=1))
+    else:
+        print(f"touchdown on {res.mission.fm.soil.kind} '{res.mission.sc.surface.preset}': "
+              f"{res.mission.impact_speed:.3g} m/s at contact")
+        print(res.comparison().drop(columns="key").to_string(index=False, float_format=lambda v: f"{v:.3g}"))
+    return 0
+
+
 def _cmd_render(a):
     from .render.video import RenderUnavailable, render
     try:
@@ -192,7 +248,7 @@ def _cmd_campaign(a):
 
 
 COMMANDS = {"campaign": _cmd_campaign, "render": _cmd_render, "generate": _cmd_generate, "simulate": _cmd_simulate, "atmosphere": _cmd_atmosphere,
-            "tune-impact": _cmd_tune_impact, "validate": _cmd_validate, "reconstruct": _cmd_reconstruct}
+            "tune-impact": _cmd_tune_impact, "touchdown": _cmd_touchdown, "validate": _cmd_validate, "reconstruct": _cmd_reconstruct}
 
 
 def main(argv=None) -> int:

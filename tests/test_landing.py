@@ -11,37 +11,22 @@ from hsds_mj.constants import G0_M_S2
 from hsds_mj.flight6dof import Mission, Timesteps, result_of
 from hsds_mj.flight6dof import callback as cb
 from hsds_mj.flight6dof.landing import landing_motion, pulse_metrics, tilt_deg
-from hsds_mj.flight6dof.mission import STABILISER
-from hsds_mj.flight6dof.model import DM, STAB
+from hsds_mj.flight6dof import touchdown as touchdown_module
+from hsds_mj.flight6dof.model import DM
+from hsds_mj.flight6dof.touchdown import touchdown
 from hsds_mj.flight6dof.truth import C_QPOS
-from hsds_mj.scenario import load_scenario, scenario_with
+from hsds_mj.scenario import load_scenario
 from hsds_mj.surface import PRESET_NAMES, load_preset_ranges, reference_conditions
 
-T_START = 1000.0
-CLEARANCE_M = 0.02
+T_START = touchdown_module.START_S
+CLEARANCE_M = touchdown_module.CLEARANCE_M
 
 
 def drop(preset="damp_sand", speed=None, mass_kg=None, duration_s=1.2, timesteps=Timesteps(), drift=(0.0, 0.0),
          tilt_deg=0.0, aero=True):
-    """The DM alone (stabiliser released and parked), still air, its foredome CLEARANCE_M above the surface
-    and falling at ``speed`` (default: the presets' reference speed), optionally drifting or tilted."""
-    sc = scenario_with(load_scenario(), **{"winds.model": "none", "surface.preset": preset})
-    m = Mission(sc, None, timesteps=timesteps)
-    m.configure(STABILISER, T_START)
-    m.fm.release_line(2)
-    m.park(STAB)
-    if mass_kg is not None:
-        m.fm.set_mass(DM, mass_kg, 0.0, m.m.body_inertia[m.fm.body_id["dm"]] * mass_kg / m.fm.physical_mass(DM))
-        m.fm.commit()
-    if not aero:
-        m.fm.table[m.fm.body(DM) + cb.B_AERO_ON] = 0.0
-    apex_below_com = m.fm.soil.nose_radius_m - m.fm.dome_center_x
-    m.place_train(apex_below_com + CLEARANCE_M, speed or reference_conditions()[1], tilt_deg=tilt_deg,
-                  drift_m_s=drift)
-    m.place_ground()
-    m._rec_alt_prev, m._rec_apex_prev, m._v_prev = m.altitude(), m.dome_clearance(), m.d.qvel[0:3].copy()
-    m.run_until(T_START + duration_s)
-    return m
+    """The DM alone (hsds_mj.flight6dof.touchdown): its mission, flown."""
+    return touchdown(surface=preset, speed_m_s=speed, mass_kg=mass_kg, duration_s=duration_s, timesteps=timesteps,
+                     drift_m_s=drift, tilt_deg=tilt_deg, aero=aero).mission
 
 
 @pytest.fixture(scope="module")

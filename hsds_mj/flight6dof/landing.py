@@ -35,12 +35,19 @@ def tilt_deg(qpos_dm: np.ndarray, normal: np.ndarray) -> np.ndarray:
     return np.degrees(np.arccos(np.clip(_axis(qpos_dm) @ normal, -1.0, 1.0)))
 
 
-def landing_motion(m: Mission, rest_speed_m_s: float = 0.01, rest_rate_rad_s: float = 0.01) -> dict:
-    """After the pulse: horizontal displacement of the foredome's lowest point from the crater centre
-    (``slide_from_crater_m``) and from first contact (``displacement_m``), at the end; the slide on the flat
-    (horizontal path once outside the rim); tilt at the end and its largest value; wobble periods and the
-    ratio of successive tilt-rate peaks; time to rest (from first contact until the CoM speed and the
-    body rates stay below the thresholds) [SI, deg]."""
+def landing_motion(m: Mission, rest_speed_m_s: float = 0.01, rest_rate_rad_s: float = 0.01,
+                   flat_tolerance_m: float = 0.005) -> dict:
+    """After the pulse, from the sampled records [SI, deg]:
+
+    - ``displacement_m``: horizontal displacement of the foredome's lowest point from first contact to the
+      end; ``com_displacement_m``: the same for the CoM (a tilt alone moves the lowest point by ~R sin(tilt));
+    - ``slide_from_crater_m``: the lowest point's horizontal distance from the crater centre at the end;
+    - ``left_crater``: whether the probe was ever out of its hole, i.e. its lowest point outside the rim
+      circle and within ``flat_tolerance_m`` of the undisturbed surface; ``ends_on_flat``: the same at the end;
+      ``slide_on_flat_m``: the lowest point's horizontal path from the first such moment;
+    - ``final_tilt_deg``, ``max_tilt_deg``; the wobble (half periods, rate peaks, below);
+    - ``time_to_rest_s``: from first contact until the CoM speed and the body rates stay below the thresholds.
+    """
     rec = np.array(m.rec)
     t = rec[:, C_T] - m.times["impact"]
     p0, n = m.plane
@@ -49,9 +56,12 @@ def landing_motion(m: Mission, rest_speed_m_s: float = 0.01, rest_rate_rad_s: fl
     after = t >= 0.0
     c = qpos[:, 0:3] + _axis(qpos) * m.fm.dome_center_x
     low = c - m.fm.soil.nose_radius_m * n
-    horiz = low - np.outer((low - p0) @ n, n)
-    first = horiz[np.argmax(after)]
-    out = {"displacement_m": float(np.linalg.norm(horiz[-1] - first))}
+    height = (low - p0) @ n
+    horiz = low - np.outer(height, n)
+    com = qpos[:, 0:3] - np.outer((qpos[:, 0:3] - p0) @ n, n)
+    i0 = int(np.argmax(after))
+    out = {"displacement_m": float(np.linalg.norm(horiz[-1] - horiz[i0])),
+           "com_displacement_m": float(np.linalg.norm(com[-1] - com[i0]))}
     tilt = tilt_deg(qpos, n)
     out.update(final_tilt_deg=float(tilt[-1]), max_tilt_deg=float(np.max(tilt[after])))
     moving = (np.linalg.norm(qvel[:, 0:3], axis=1) > rest_speed_m_s) | \
@@ -61,9 +71,10 @@ def landing_motion(m: Mission, rest_speed_m_s: float = 0.01, rest_rate_rad_s: fl
     if m.crater is not None:
         r_h = np.linalg.norm(horiz - (m.crater["center"] - np.dot(m.crater["center"] - p0, n) * n), axis=1)
         out["slide_from_crater_m"] = float(r_h[-1])
-        out_of_hole = after & (r_h > m.crater["radius_m"])
-        k = np.nonzero(out_of_hole)[0]
+        on_flat = after & (r_h > m.crater["radius_m"]) & (height > -flat_tolerance_m)
+        k = np.nonzero(on_flat)[0]
         out["left_crater"] = bool(len(k))
+        out["ends_on_flat"] = bool(on_flat[-1])
         out["slide_on_flat_m"] = float(np.sum(np.linalg.norm(np.diff(horiz[k[0]:], axis=0), axis=1))) if len(k) else 0.0
     # wobble: zero crossings of the rocking rate (body rates about the transverse axes, the larger one)
     w = qvel[after][:, 4:6]

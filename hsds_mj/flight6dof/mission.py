@@ -419,6 +419,12 @@ class Mission:
         self._rec_alt_prev, self._rec_apex_prev, self._v_prev = self.altitude(), math.inf, self.d.qvel[0:3].copy()
         self.record(self.specific_force_world())
 
+    def begin_drop(self):
+        """What a single-phase drop does before its first chunk (after place_train and place_ground): the
+        contact-detection references taken from the placed state."""
+        self._rec_alt_prev, self._rec_apex_prev, self._v_prev = self.altitude(), self.dome_clearance(), \
+            self.d.qvel[0:3].copy()
+
     def chunk_end(self) -> float | None:
         """The ``t_end`` of ``run``'s next chunk (``end`` once known, else max_duration_s), None once the
         flight is over; SimulationError at max_duration_s without an impact."""

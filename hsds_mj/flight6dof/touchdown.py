@@ -1,0 +1,123 @@
+"""The touchdown alone: the descent module (stabiliser released) dropped onto a surface in the 6-DoF engine,
+with the same soil law, hand-off and MuJoCo contact phase as a whole mission, and its figures set beside what
+is known of the real landing (FACTS §4, S7; S34). For studying and tuning the contact phase (slide, tilt,
+wobble, rest) in seconds instead of a whole flight. See docs/surface.md, "Touchdown studies"."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from ..scenario import load_scenario, scenario_with
+from ..scenario.schema import Scenario
+from ..surface import reference_conditions
+from . import callback as cb
+from .landing import landing_motion, pulse_metrics, tilt_deg
+from .mission import STABILISER, Mission, Timesteps
+from .model import DM, STAB
+from .truth import C_QPOS, C_QVEL, C_T
+
+START_S = 1000.0          # mission clock at the drop [s]; arbitrary, after every timer
+CLEARANCE_M = 0.02        # foredome apex above the surface at the start [m]
+WOBBLE_FLOOR_RAD_S = 0.01  # rocking-rate peaks below this are not counted as wobbles (the rest threshold)
+
+# What is known of the real landing: (figure, result key, low, high, source). Ranges are the stated value with
+# the tolerance written next to it (E) where the source gives a single number.
+REAL_LANDING = (
+    ("penetration [m]", "max_penetration_m", 0.10, 0.14, "FACTS §4, S7: 12 cm (+-2 cm E)"),
+    ("out of the hole", "left_crater", 1.0, 1.0, "FACTS §4, S7: bounced out onto the flat surface"),
+    ("ends on the flat", "ends_on_flat", 1.0, 1.0, "FACTS §4, S7"),
+    ("slide [m]", "com_displacement_m", 0.30, 0.40, "FACTS §4, S7: 30-40 cm (CoM, first contact to rest)"),
+    ("tilt in the slide [deg]", "max_tilt_deg", 7.0, 13.0, "FACTS §4, S7: ~10 deg (+-3 deg E)"),
+    ("wobbles", "wobbles", 4.0, 6.0, "FACTS §4, S7: 5 N-S oscillations (+-1 E)"),
+    ("wobble decay per swing", "wobble_decay", 0.35, 0.65, "FACTS §4, S7: each ~half the one before"),
+    ("at rest after [s]", "time_to_rest_s", 7.0, 13.0, "FACTS §4, S7: motion ends ~10 s after impact (SSP)"),
+    ("resting tilt [deg]", "final_tilt_deg", 0.0, 3.0, "FACTS §4, S34: pitch 1-2 deg, no measurable roll"),
+)
+
+
+@dataclass(frozen=True)
+class TouchdownResult:
+    """A flown touchdown: ``pulse`` (peak, width, crater, rebound, soil work) and ``motion`` (landing_motion
+    plus ``wobbles`` and ``wobble_decay``) [SI, deg]; ``mission`` holds the records."""
+    mission: Mission
+    pulse: dict
+    motion: dict
+
+    def figures(self) -> dict:
+        """Every figure by key (pulse and motion merged)."""
+        return {**self.pulse, **self.motion}
+
+    def comparison(self) -> pd.DataFrame:
+        """One row per REAL_LANDING figure: simulated value, real range, inside it or not, source."""
+        f = self.figures()
+        rows = []
+        for label, key, lo, hi, source in REAL_LANDING:
+            value = float(f.get(key, math.nan))
+            rows.append({"figure": label, "key": key, "simulated": value, "real_low": lo, "real_high": hi,
+                         "agrees": bool(lo - 1e-9 <= value <= hi + 1e-9), "source": source})
+        return pd.DataFrame(rows)
+
+    def motion_frame(self) -> pd.DataFrame:
+        """The sampled motion from first contact: time, CoM east/north/up from the first-contact point,
+        speed, tilt from the surface normal, body rate [s, m, m/s, deg, rad/s]."""
+        m = self.mission
+        rec = np.array(m.rec)
+        t = rec[:, C_T] - m.times["impact"]
+        keep = t >= 0.0
+        p0, n = m.plane
+        axes = m._surface_axes(n)
+        com = rec[keep, C_QPOS:C_QPOS + 3]
+        local = (com - com[0]) @ axes
+        qvel = rec[keep, C_QVEL:C_QVEL + 6]
+        return pd.DataFrame({
+            "time_from_impact_s": t[keep], "com_east_m": local[:, 0], "com_north_m": local[:, 1],
+            "com_up_m": (com - p0) @ n, "speed_m_s": np.linalg.norm(qvel[:, 0:3], axis=1),
+            "tilt_deg": tilt_deg(rec[keep, C_QPOS:C_QPOS + 7], n),
+            "rate_rad_s": np.linalg.norm(qvel[:, 3:6], axis=1)})
+
+
+def touchdown(scenario: Scenario | None = None, *, surface: str | None = None, params: dict | None = None,
+              speed_m_s: float | None = None, drift_m_s: tuple = (0.0, 0.0), tilt_deg: float = 0.0,
+              mass_kg: float | None = None, duration_s: float = 12.0, aero: bool = True,
+              timesteps: Timesteps = Timesteps()) -> TouchdownResult:
+    """Drop the DM alone onto a surface and fly the contact phase for ``duration_s`` [s].
+
+    ``scenario`` (default: the packaged one) gives the body, the site and the surface; ``surface`` (a preset
+    name) and ``params`` (soil-law overrides, merged over the scenario's [surface.params]) change the last.
+    The air is still (winds off): ``drift_m_s`` = (east, north) is the horizontal velocity at touchdown,
+    ``speed_m_s`` the downward speed (default: the presets' reference speed), ``tilt_deg`` the axis tilt
+    about the north axis, ``mass_kg`` the DM mass (inertia scaled with it). ``aero=False`` drops the DM's
+    aerodynamic forces. The foredome apex starts CLEARANCE_M above the surface.
+    """
+    sc = scenario if scenario is not None else load_scenario()
+    overrides = {"winds.model": "none"}
+    if surface is not None:
+        overrides["surface.preset"] = surface
+    if params:
+        overrides["surface.params"] = {**dict(sc.surface.params), **params}
+    sc = scenario_with(sc, **overrides)
+    m = Mission(sc, None, timesteps=timesteps)
+    m.configure(STABILISER, START_S)
+    m.fm.release_line(2)
+    m.park(STAB)
+    if mass_kg is not None:
+        body = m.fm.body_id["dm"]
+        m.fm.set_mass(DM, mass_kg, 0.0, m.m.body_inertia[body] * mass_kg / m.fm.physical_mass(DM))
+        m.fm.commit()
+    if not aero:
+        m.fm.table[m.fm.body(DM) + cb.B_AERO_ON] = 0.0
+    apex_below_com = m.fm.soil.nose_radius_m - m.fm.dome_center_x
+    speed = reference_conditions()[1] if speed_m_s is None else speed_m_s
+    m.place_train(apex_below_com + CLEARANCE_M, speed, tilt_deg=tilt_deg, drift_m_s=tuple(drift_m_s))
+    m.place_ground()
+    m.begin_drop()
+    m.run_until(START_S + duration_s)
+    motion = landing_motion(m)
+    peaks = [p for p in motion["wobble_rate_peaks_rad_s"] if p >= WOBBLE_FLOOR_RAD_S]
+    motion["wobbles"] = float(len(peaks))
+    ratios = [b / a for a, b in zip(peaks[:-1], peaks[1:])]
+    motion["wobble_decay"] = float(np.median(ratios)) if ratios else math.nan
+    return TouchdownResult(m, pulse_metrics(m), motion)

@@ -1,0 +1,80 @@
+"""Touchdown studies (hsds_mj.flight6dof.touchdown, `hsds touchdown`): the DM alone on a surface in the 6-DoF
+engine, its figures beside the real landing's (FACTS §4, S7)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from hsds_mj import touchdown
+from hsds_mj.cli import main
+from hsds_mj.flight6dof.touchdown import REAL_LANDING
+
+
+@pytest.fixture(scope="module")
+def default():
+    return touchdown(drift_m_s=(0.0, -0.35), duration_s=6.0)
+
+
+def test_comparison_has_every_real_figure_and_judges_it_by_its_range(default):
+    table = default.comparison()
+    assert list(table["key"]) == [row[1] for row in REAL_LANDING]
+    figures = default.figures()
+    for _, row in table.iterrows():
+        value = float(figures[row["key"]])
+        assert row["simulated"] == value
+        assert row["agrees"] == (row["real_low"] - 1e-9 <= value <= row["real_high"] + 1e-9)
+    # the pulse is the preset's: the 12 cm hole (FACTS §4) is met
+    assert table.set_index("key").loc["max_penetration_m", "agrees"]
+
+
+def test_motion_frame_starts_at_first_contact_and_follows_the_drift(default):
+    f = default.motion_frame()
+    assert f["time_from_impact_s"].iloc[0] >= 0.0 and f["time_from_impact_s"].iloc[0] < 0.01
+    assert f["com_east_m"].iloc[0] == 0.0 and f["com_north_m"].iloc[0] == 0.0
+    # drifting south: the CoM ends south of first contact, by the figure's displacement
+    assert f["com_north_m"].iloc[-1] < 0.0
+    assert math.hypot(f["com_east_m"].iloc[-1], f["com_north_m"].iloc[-1]) == \
+        pytest.approx(default.motion["com_displacement_m"], rel=1e-9)
+    assert f["speed_m_s"].iloc[-1] < 0.01
+
+
+def test_same_inputs_give_identical_motion():
+    a = touchdown(drift_m_s=(0.2, 0.1), tilt_deg=2.0, duration_s=1.5).motion_frame()
+    b = touchdown(drift_m_s=(0.2, 0.1), tilt_deg=2.0, duration_s=1.5).motion_frame()
+    pd.testing.assert_frame_equal(a, b, check_exact=True)
+
+
+def test_leaving_the_hole_needs_a_bounce_and_a_drift():
+    """The crater is the foredome's own imprint (R = 1.25 m, 12 cm deep, rim radius 0.53 m): at the default
+    soil's 0.18 m/s rebound and the flight's ~0.35 m/s drift the probe stays in it, leaning on the rim; a
+    rebound of ~0.57 m/s (sqrt(2 g d) for the 12 cm hole: unload modulus 1.5 MPa) with a 1 m/s drift puts it
+    on the flat (docs/surface.md, "Touchdown studies")."""
+    stays = touchdown(drift_m_s=(0.35, 0.0), duration_s=4.0)
+    assert not stays.motion["left_crater"] and stays.pulse["rebound_speed_m_s"] < 0.2
+    out = touchdown(params={"unload_modulus_pa": 1.5e6}, drift_m_s=(1.0, 0.0), duration_s=4.0)
+    assert out.pulse["rebound_speed_m_s"] == pytest.approx(math.sqrt(2.0 * 1.352 * 0.12), rel=0.05)
+    assert out.motion["left_crater"] and out.motion["ends_on_flat"]
+    assert out.motion["com_displacement_m"] > 2.0 * stays.motion["com_displacement_m"]
+
+
+def test_cli_prints_the_comparison_and_writes_the_motion(tmp_path, capsys):
+    out = tmp_path / "motion.csv"
+    assert main(["touchdown", "--drift-m-s", "0.3,0", "--duration-s", "1.5", "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "penetration [m]" in text and "FACTS §4, S7" in text
+    f = pd.read_csv(out)
+    assert list(f.columns) == ["time_from_impact_s", "com_east_m", "com_north_m", "com_up_m", "speed_m_s",
+                               "tilt_deg", "rate_rad_s"]
+    assert np.all(np.diff(f["time_from_impact_s"]) > 0.0)
+    assert not any(p.name.startswith(".") for p in tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("args, key", [(["--drift-m-s", "1"], "--drift-m-s"),
+                                       (["--param", "unload_modulus_pa"], "--param"),
+                                       (["--param", "bogus=1"], "bogus")])
+def test_cli_bad_input_names_the_key(capsys, args, key):
+    assert main(["touchdown", "--duration-s", "0.5"] + args) == 2
+    assert key in capsys.readouterr().err

@@ -35,7 +35,7 @@
     </default>
     <default class="rim">
       <!-- half sizes: 2 m radial, 2 m tangential, 0.3 m deep (deeper than any soil crater) -->
-      <geom type="box" size="2 2 0.3" material="soil" friction="0.4 0.005 0.0001"/>
+      <geom type="box" size="2 2 0.3" material="soil" condim="6" friction="0.4 0.005 0.03"/>
     </default>
     <site size="0.02" group="3"/>
     <tendon limited="true" width="0.01" rgba="0.9 0.9 0.7 1"/>
@@ -51,9 +51,13 @@
       <geom name="dm_body" type="cylinder" size="0.65 0.325" pos="-0.025 0 0" euler="0 90 0" rgba="0.75 0.7 0.55 1"/>
       <geom name="dm_foredome_visual" type="ellipsoid" size="0.18 0.65 0.65" pos="-0.35 0 0" rgba="0.8 0.75 0.6 1"/>
       <geom name="dm_top_platform" type="cylinder" size="0.55 0.03" pos="0.33 0 0" euler="0 90 0" rgba="0.6 0.6 0.6 1"/>
-      <!-- collision: the foredome as a sphere of its 1.25 m radius, apex at x = -0.53 -->
-      <geom name="dm_foredome" type="sphere" size="1.25" pos="0.72 0 0" contype="1" conaffinity="0" group="3"
-            friction="0.4 0.005 0.0001" rgba="0 0 0 0"/>
+      <!-- collision: the foredome as a sphere, apex at x = -0.53, and its edge ring (the DM's 0.65 m radius at
+           the cap base, and 0.2 m of the side wall above it) as a cylinder; radius and places are set from the surface preset (model.py).
+           condim 6: sliding, torsional and rolling friction in the contact phase. -->
+      <geom name="dm_foredome" type="sphere" size="1.75" pos="1.22 0 0" contype="1" conaffinity="0" group="3"
+            condim="6" friction="0.4 0.005 0.03" rgba="0 0 0 0"/>
+      <geom name="dm_foredome_edge" type="cylinder" size="0.65 0.1" pos="-0.305 0 0" euler="0 90 0" contype="1"
+            conaffinity="0" group="3" condim="6" friction="0.4 0.005 0.03" rgba="0 0 0 0"/>
       <geom name="hasi_boom_1" type="capsule" fromto="-0.05 0.65 0 -0.05 1.20 0" size="0.01" rgba="0.3 0.3 0.3 1"/>
       <geom name="hasi_boom_2" type="capsule" fromto="-0.05 -0.65 0 -0.05 -1.20 0" size="0.01" rgba="0.3 0.3 0.3 1"/>
       <!-- 36 spin vanes on the foredome rim, canted 2.5 deg about their radial axis -->
@@ -154,7 +158,7 @@
          collidable (conaffinity 1) then. -->
     <body name="ground" mocap="true" pos="0 0 -1e4">
       <geom name="ground" type="plane" size="0 0 1" contype="0" conaffinity="0" material="soil"
-            friction="0.4 0.005 0.0001"/>
+            condim="6" friction="0.4 0.005 0.03"/>
     </body>
     <!-- The crater rim: 16 boxes whose inner top edges form a 16-gon circumscribing the crater's rim circle,
          their tops on the undisturbed surface, the floor being the ground plane lowered to the crater

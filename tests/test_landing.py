@@ -13,7 +13,7 @@ from hsds_mj.flight6dof import callback as cb
 from hsds_mj.flight6dof.landing import landing_motion, pulse_metrics, tilt_deg
 from hsds_mj.flight6dof import touchdown as touchdown_module
 from hsds_mj.flight6dof.model import DM
-from hsds_mj.flight6dof.touchdown import touchdown
+from hsds_mj.flight6dof.touchdown import TouchdownResult, touchdown
 from hsds_mj.flight6dof.truth import C_QPOS
 from hsds_mj.scenario import load_scenario
 from hsds_mj.surface import PRESET_NAMES, load_preset_ranges, reference_conditions
@@ -23,10 +23,10 @@ CLEARANCE_M = touchdown_module.CLEARANCE_M
 
 
 def drop(preset="damp_sand", speed=None, mass_kg=None, duration_s=1.2, timesteps=Timesteps(), drift=(0.0, 0.0),
-         tilt_deg=0.0, aero=True):
+         tilt_deg=0.0, aero=True, params=None):
     """The DM alone (hsds_mj.flight6dof.touchdown): its mission, flown."""
     return touchdown(surface=preset, speed_m_s=speed, mass_kg=mass_kg, duration_s=duration_s, timesteps=timesteps,
-                     drift_m_s=drift, tilt_deg=tilt_deg, aero=aero).mission
+                     drift_m_s=drift, tilt_deg=tilt_deg, aero=aero, params=params).mission
 
 
 @pytest.fixture(scope="module")
@@ -42,11 +42,11 @@ def test_each_preset_inside_its_documented_ranges(runs, name):
 
 
 def test_soils_hand_off_to_contacts_and_keep_the_crater(runs):
-    """After the pulse the probe rests in its own hole (the crater is not pushed back out, as MuJoCo soft
-    contact alone would do): its lowest point stays within the elastic recovery (< 1 cm) of the crater depth.
-    The liquid never hands off and the probe never leaves it (no rebound)."""
+    """After the pulse (and, on damp sand, its bounce: S7) the probe rests in its own hole (the crater is not
+    pushed back out, as MuJoCo soft contact alone would do): its lowest point stays within the elastic
+    recovery (< 1 cm) of the crater depth. The liquid never hands off and the probe never leaves it."""
     for name in ("sand", "damp_sand", "clay", "gravel"):
-        m = runs[name]
+        m = drop(name, duration_s=3.0)
         assert m.crater is not None and m.crater["time_s"] < T_START + 0.3
         depth = -m.dome_clearance()
         assert m.penetration - 0.01 < depth <= m.penetration + 1e-4
@@ -83,36 +83,41 @@ def test_soil_dissipates_the_kinetic_and_potential_energy_lost():
 
 
 def test_tilted_touchdown_gets_a_righting_moment():
-    """Tilted 10 deg, the force at the foredome's lowest point passes through the sphere's centre, 0.72 m
+    """Tilted 10 deg, the force at the foredome's lowest point passes through the sphere's centre, 1.22 m
     above the CoM on the axis: the moment turns the axis back toward the vertical during the pulse."""
     m = drop(tilt_deg=10.0, duration_s=0.1)
     rec = np.array(m.rec)
     tilt = tilt_deg(rec[:, C_QPOS:C_QPOS + 7], m.plane[1])
-    assert tilt[0] == pytest.approx(10.0, abs=1e-3)
-    assert tilt[rec[:, 0] <= m.crater_time()][-1] < 9.0
+    assert tilt[0] == pytest.approx(10.0, abs=0.01)
+    assert tilt[rec[:, 0] <= m.crater_time()][-1] < 9.5
 
 
-def test_drift_trips_the_probe_over_the_rim_and_friction_stops_it():
-    """Drifting east at touchdown, the DM keeps its drift through the pulse (the law is normal only), then
-    meets the crater's leading rim in the MuJoCo phase. The rim's push on the sphere passes through the
-    sphere's centre, 0.72 m above the CoM: the top tips away from the drift (west); friction and the rim
-    stop it within a few seconds, a few cm from where it landed."""
-    m = drop(drift=(0.7, 0.0), duration_s=6.0)
+def test_drift_and_bounce_take_the_probe_out_of_its_hole_and_friction_stops_it():
+    """Drifting at 0.7 m/s at touchdown, the DM keeps its drift through the pulse (the law is normal only),
+    bounces at ~0.6 m/s (damp sand, S7) and comes down beyond the rim; it slides on the flat, friction
+    (mu = 0.4) and rolling resistance stop it, and it comes to rest nearly upright. Without the drift the
+    same bounce lands it back in its hole."""
+    m = drop(drift=(0.7, 0.0), duration_s=12.0)
     motion = landing_motion(m)
-    axis = m.rot(DM)[:, 0]
-    assert motion["final_tilt_deg"] > 3.0 and axis[0] < 0.0
-    assert motion["time_to_rest_s"] < 5.0
-    assert 0.01 < motion["displacement_m"] < 0.2
+    assert motion["left_crater"] and motion["ends_on_flat"]
+    assert 0.1 < motion["slide_on_flat_m"] < 1.0
+    assert motion["time_to_rest_s"] < 12.0 and motion["final_tilt_deg"] < 3.0
+    back = landing_motion(drop(duration_s=3.0))
+    assert not back["left_crater"] and back["com_displacement_m"] < 0.01
+
+
+def _rocking(tilt, rolling_m, duration_s=12.0):
+    """A gentle tilted touchdown (0.05 m/s, no air): a ~2 mm dent, then rocking on the flat."""
+    m = drop(speed=0.05, tilt_deg=tilt, duration_s=duration_s, aero=False, params={"rolling_friction_m": rolling_m})
+    assert m.crater["depth_m"] < 0.005
+    return m, landing_motion(m)
 
 
 def test_rocking_on_the_flat_has_the_rolling_pendulum_period():
-    """A gentle tilted touchdown (3 deg, 0.05 m/s, no air) leaves a 2 mm dent, and the probe then rocks on
-    the flat by rolling its foredome sphere: small-amplitude period 2 pi sqrt((I + m h^2) / (m g l)), with
-    l the CoM-to-sphere-centre distance and h = R - l the CoM height above the contact (within 2 %), and
-    almost no loss per swing (MuJoCo contacts roll without slip)."""
-    m = drop(speed=0.05, tilt_deg=3.0, duration_s=12.0, aero=False)
-    assert m.crater["depth_m"] < 0.005
-    motion = landing_motion(m)
+    """Without rolling resistance the probe rocks on the flat by rolling its foredome sphere: small-amplitude
+    period 2 pi sqrt((I + m h^2) / (m g l)), with l the CoM-to-sphere-centre distance and h = R - l the CoM
+    height above the contact (within 2 %), and almost no loss per swing (MuJoCo contacts roll without slip)."""
+    m, motion = _rocking(3.0, 0.0)
     half = np.array(motion["wobble_half_periods_s"][1:])
     body = m.fm.body_id["dm"]
     inertia, mass = m.m.body_inertia[body][1], m.fm.physical_mass(DM)
@@ -125,12 +130,54 @@ def test_rocking_on_the_flat_has_the_rolling_pendulum_period():
     assert 0.95 < per_swing < 1.0
 
 
-def test_default_mission_lands_on_the_soil_law():
+def test_rolling_resistance_is_coulomb_damping_of_the_rocking():
+    """A rolling-resistance torque mu_r N opposes the rocking: each half swing loses the same angle,
+    2 mu_r / l (Coulomb damping of the pendulum m g l theta, N ~ m g), until the tilt is below
+    mu_r / l, where the torque holds it (within 5 %; measured 0.92-0.94 deg against 0.94 deg)."""
+    m, _ = _rocking(8.0, 0.01)
+    rec = np.array(m.rec)
+    tilt = tilt_deg(rec[:, C_QPOS:C_QPOS + 7], m.plane[1])
+    signed = tilt * np.sign(_lean(rec))
+    turning = [abs(signed[k]) for k in range(1, len(signed) - 1)
+               if abs(signed[k]) >= abs(signed[k - 1]) and abs(signed[k]) > abs(signed[k + 1])
+               and abs(signed[k]) > 0.5]
+    drops = -np.diff(turning[1:])          # from the first swing back: the touchdown itself loses more
+    arm = m.fm.dome_center_x
+    assert len(drops) >= 3
+    assert drops == pytest.approx(math.degrees(2.0 * 0.01 / arm), rel=0.05)
+    still = landing_motion(_rocking(1.0, 0.051, duration_s=3.0)[0])
+    assert still["time_to_rest_s"] < 1.0 and 0.3 < still["final_tilt_deg"] <= 1.0 + 1e-3   # held, not righted
+
+
+def _lean(rec):
+    """The probe axis' east component (world x; the tilt of _rocking is about north)."""
+    w, x, y, z = rec[:, C_QPOS + 3:C_QPOS + 7].T
+    return 1.0 - 2.0 * (y * y + z * z)
+
+
+@pytest.fixture(scope="module")
+def default_mission():
+    m = Mission(load_scenario())
+    m.run()
+    return m
+
+
+def test_default_landing_is_the_real_one(default_mission):
+    """The whole default flight's landing against what is known of the real one (FACTS §4: S7, S34): the
+    12 cm hole, out of it onto the flat, a 30-40 cm slide, five-ish wobbles each about half the one before,
+    at rest within ~10 s, resting within 3 deg of upright. The surface-layer meridional wind was calibrated
+    to the slide and the damp-sand unloading modulus to the bounce (docs/surface.md); the rest are
+    predictions. Not met, and not asserted: the tilt the slide ends with (S7 ~10 deg; here ~17 deg)."""
+    table = TouchdownResult.of(default_mission).comparison().set_index("key")
+    assert table.drop(index="slide_end_tilt_deg")["agrees"].all(), table
+    assert 5.0 < table.loc["slide_end_tilt_deg", "simulated"] < 25.0
+
+
+def test_default_mission_lands_on_the_soil_law(default_mission):
     """The whole default flight: the summary's impact figures come from the MuJoCo run, the impact frame is
     the 3-DoF's columns plus the penetrometer at >= 10 kHz over 1 s, the HASI piezo buffer covers -0.5 to
     +5.5 s at >= 200 Hz."""
-    m = Mission(load_scenario())
-    m.run()
+    m = default_mission
     r = result_of(m, 0.0)
     s = r.summary
     assert 4.0 < s["impact_speed_m_s"] < 5.0

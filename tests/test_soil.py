@@ -87,7 +87,8 @@ def test_liquid_no_rebound_and_floats_at_its_draft():
 
 def test_soil_keeps_its_crater_and_rebounds_elastically(reference_runs):
     run = reference_runs["damp_sand"]
-    assert 0.0 < run.rebound_speed_m_s[0] < 0.5
+    # S7's bounce out of the 12 cm hole: sqrt(2 g d) = 0.57 m/s (the preset's range, 0.55-0.70 m/s)
+    assert 0.55 < run.rebound_speed_m_s[0] < 0.70
     depth = run.penetration_m[0]
     assert np.all(np.diff(np.maximum.accumulate(depth)) >= 0.0)
     assert run.final_penetration_m[0] < run.max_penetration_m[0]    # elastic recovery ...
@@ -96,7 +97,8 @@ def test_soil_keeps_its_crater_and_rebounds_elastically(reference_runs):
 
 def test_force_law_branches():
     p = PRESETS["sand"].replace(surface_strength_pa=40e3, deep_strength_pa=40e3, density_kg_m3=1000.0,
-                                dynamic_coefficient=1.0, unload_modulus_pa=10e6, unload_damping_n_s_m=0.0).to_array()
+                                dynamic_coefficient=1.0, unload_modulus_pa=10e6, unload_damping_n_s_m=0.0,
+                                nose_radius_m=1.25).to_array()
     x, v = 0.05, 3.0
     area = np.pi * (2 * 1.25 * x - x * x)
     assert soil_force(x, v, x, 0.0, p) == pytest.approx(area * (40e3 + 1000.0 * v * v))
@@ -123,7 +125,8 @@ def test_params_array_round_trip_and_validation():
     p = PRESETS["clay"]
     array = p.to_array(1.5)
     assert array.shape == (soil.N_PARAMS,) and array[soil.GRAVITY] == 1.5
-    assert SoilParams.from_array(array, p.friction_coefficient) == p
+    assert SoilParams.from_array(array, friction_coefficient=p.friction_coefficient, rolling_friction_m=p.rolling_friction_m,
+                                 torsional_friction_m=p.torsional_friction_m) == p
     with pytest.raises(InputError, match="surface_strength_pa"):
         p.replace(surface_strength_pa=-1.0)
     with pytest.raises(InputError, match="kind"):
@@ -155,7 +158,7 @@ def _copy(tmp_path, old, new):
 
 
 def test_user_copy_is_read(tmp_path):
-    path = _copy(tmp_path, "surface_strength_pa = 3.319e5", "surface_strength_pa = 2.0e5")
+    path = _copy(tmp_path, "surface_strength_pa = 2.188e5", "surface_strength_pa = 2.0e5")
     assert load_surface_presets(path)["damp_sand"].surface_strength_pa == 2.0e5
 
 

@@ -24,7 +24,7 @@ def test_comparison_has_every_real_figure_and_judges_it_by_its_range(default):
     figures = default.figures()
     for _, row in table.iterrows():
         value = float(figures[row["key"]])
-        assert row["simulated"] == value
+        assert row["simulated"] == value or (math.isnan(value) and math.isnan(row["simulated"]))
         assert row["agrees"] == (row["real_low"] - 1e-9 <= value <= row["real_high"] + 1e-9)
     # the pulse is the preset's: the 12 cm hole (FACTS §4) is met
     assert table.set_index("key").loc["max_penetration_m", "agrees"]
@@ -47,17 +47,19 @@ def test_same_inputs_give_identical_motion():
     pd.testing.assert_frame_equal(a, b, check_exact=True)
 
 
-def test_leaving_the_hole_needs_a_bounce_and_a_drift():
-    """The crater is the foredome's own imprint (R = 1.25 m, 12 cm deep, rim radius 0.53 m): at the default
-    soil's 0.18 m/s rebound and the flight's ~0.35 m/s drift the probe stays in it, leaning on the rim; a
-    rebound of ~0.57 m/s (sqrt(2 g d) for the 12 cm hole: unload modulus 1.5 MPa) with a 1 m/s drift puts it
-    on the flat (docs/surface.md, "Touchdown studies")."""
-    stays = touchdown(drift_m_s=(0.35, 0.0), duration_s=4.0)
-    assert not stays.motion["left_crater"] and stays.pulse["rebound_speed_m_s"] < 0.2
-    out = touchdown(params={"unload_modulus_pa": 1.5e6}, drift_m_s=(1.0, 0.0), duration_s=4.0)
-    assert out.pulse["rebound_speed_m_s"] == pytest.approx(math.sqrt(2.0 * 1.352 * 0.12), rel=0.05)
-    assert out.motion["left_crater"] and out.motion["ends_on_flat"]
-    assert out.motion["com_displacement_m"] > 2.0 * stays.motion["com_displacement_m"]
+def test_leaving_the_hole_needs_the_bounce_and_the_drift():
+    """The damp-sand bounce (~0.62 m/s, above the sqrt(2 g d) = 0.57 m/s that lifts the probe out of its
+    12 cm hole) carries the probe over the rim only with enough drift: at 0.35 m/s it comes down on the
+    rim and rests in the hole; at 0.69 m/s (0.33 east, 0.6 south) it lands on the flat and slides. A stiff
+    soil (the tabulated 15 MPa of loose sand, rebound ~0.16 m/s) keeps it in at that drift
+    (docs/surface.md, "Touchdown studies")."""
+    stays = touchdown(drift_m_s=(0.35, 0.0), duration_s=6.0)
+    assert stays.pulse["rebound_speed_m_s"] > math.sqrt(2.0 * 1.352 * 0.12)
+    assert not stays.motion["ends_on_flat"]
+    out = touchdown(drift_m_s=(0.33, -0.6), duration_s=8.0)
+    assert out.motion["left_crater"] and out.motion["ends_on_flat"] and out.motion["slide_on_flat_m"] > 0.1
+    stiff = touchdown(params={"unload_modulus_pa": 15.0e6}, drift_m_s=(0.33, -0.6), duration_s=6.0)
+    assert stiff.pulse["rebound_speed_m_s"] < 0.2 and not stiff.motion["ends_on_flat"]
 
 
 def test_cli_prints_the_comparison_and_writes_the_motion(tmp_path, capsys):

@@ -11,7 +11,12 @@ Models (``WIND_MODELS``):
 * ``flasar1997``: the pre-flight equatorial profile of Flasar, Allison & Lunine (1997, ESA SP-1177,
   287-298) as implemented in Titan-GRAM (ENV §5a), with the latitude factor
   u = (U_e + Wa) cos^x(lat) - Wa cos(lat), x = 0.5, Wa = Omega R = 11.74 m/s (ENV §1), u >= 0.
-* ``none``: no wind.
+* ``none``: no zonal wind.
+
+Meridional wind: not measured (DWE gives the zonal component only). ``meridional_m_s`` is a constant at
+all heights; ``surface_meridional_m_s`` is a surface-layer wind, falling linearly to zero at the top of a
+layer of ``surface_layer_m`` (the ~300 m convective boundary layer at the site and time, Fulchignoni et al.
+2005, ENV §6). The scenario's value for the Huygens landing is derived from S7 (docs/surface.md).
 
 Turbulence (optional): frozen gusts, a function of altitude only (the probe samples them as it falls),
 each component an independent unit-variance AR(1) process in altitude with correlation length
@@ -142,14 +147,16 @@ def gust_rms(altitude_m) -> np.ndarray:
     return np.interp(np.asarray(altitude_m, float), *GUST_RMS_NODES)
 
 
-def load_winds(model: str, *, scale: float = 1.0, meridional_m_s: float = 0.0, turbulence: bool = False,
-               rng: np.random.Generator | None = None, latitude_deg: float = -10.3) -> WindModel:
-    """The named wind model: east = scale x zonal, north = meridional_m_s (constant), up = 0, plus
-    frozen gusts when ``turbulence`` (needs ``rng``; draws east, north, up in that order)."""
+def load_winds(model: str, *, scale: float = 1.0, meridional_m_s: float = 0.0, surface_meridional_m_s: float = 0.0,
+               surface_layer_m: float = 300.0, turbulence: bool = False, rng: np.random.Generator | None = None,
+               latitude_deg: float = -10.3) -> WindModel:
+    """The named wind model: east = scale x zonal; north = meridional_m_s (constant) plus a surface-layer
+    wind, ``surface_meridional_m_s`` at the surface falling linearly to 0 at ``surface_layer_m``; up = 0;
+    plus frozen gusts when ``turbulence`` (needs ``rng``; draws east, north, up in that order)."""
     east, flag = _zonal(model, latitude_deg)
     z = WIND_GRID_M
     east = scale * east
-    north = np.full(z.size, float(meridional_m_s))
+    north = float(meridional_m_s) + float(surface_meridional_m_s) * np.clip(1.0 - z / surface_layer_m, 0.0, 1.0)
     up = np.zeros(z.size)
     if turbulence:
         if not isinstance(rng, np.random.Generator):

@@ -44,7 +44,9 @@ def landing_motion(m: Mission, rest_speed_m_s: float = 0.01, rest_rate_rad_s: fl
     - ``slide_from_crater_m``: the lowest point's horizontal distance from the crater centre at the end;
     - ``left_crater``: whether the probe was ever out of its hole, i.e. its lowest point outside the rim
       circle and within ``flat_tolerance_m`` of the undisturbed surface; ``ends_on_flat``: the same at the end;
-      ``slide_on_flat_m``: the lowest point's horizontal path from the first such moment;
+      ``slide_on_flat_m``: the CoM's horizontal displacement from the first such moment to the end;
+      ``slide_end_tilt_deg``: the largest tilt from then until the CoM's horizontal velocity first turns
+      back (the forward pitch the slide ends with; nan if it never turns);
     - ``final_tilt_deg``, ``max_tilt_deg``; the wobble (half periods, rate peaks, below);
     - ``time_to_rest_s``: from first contact until the CoM speed and the body rates stay below the thresholds.
     """
@@ -75,7 +77,14 @@ def landing_motion(m: Mission, rest_speed_m_s: float = 0.01, rest_rate_rad_s: fl
         k = np.nonzero(on_flat)[0]
         out["left_crater"] = bool(len(k))
         out["ends_on_flat"] = bool(on_flat[-1])
-        out["slide_on_flat_m"] = float(np.sum(np.linalg.norm(np.diff(horiz[k[0]:], axis=0), axis=1))) if len(k) else 0.0
+        out["slide_on_flat_m"] = float(np.linalg.norm(com[-1] - com[k[0]])) if len(k) else 0.0
+        out["slide_end_tilt_deg"] = math.nan
+        if len(k):
+            v_h = qvel[:, 0:3] - np.outer(qvel[:, 0:3] @ n, n)
+            u = v_h[k[0]] / max(np.linalg.norm(v_h[k[0]]), 1e-12)
+            stop = np.nonzero(v_h[k[0]:] @ u <= 0.0)[0]
+            if len(stop):
+                out["slide_end_tilt_deg"] = float(np.max(tilt[k[0]:k[0] + stop[0] + 1]))
     # wobble: zero crossings of the rocking rate (body rates about the transverse axes, the larger one)
     w = qvel[after][:, 4:6]
     j = int(np.argmax(np.var(w, axis=0)))

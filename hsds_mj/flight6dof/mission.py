@@ -509,8 +509,9 @@ class Mission:
     def hand_off(self):
         """Keep the crater and give the surface to MuJoCo contacts: the ground plane lowered to the crater
         floor (the foredome's lowest point now), and the rim: 16 boxes, tops on the undisturbed surface,
-        inner edges tangent to the rim circle of the foredome's imprint, a = sqrt(2 R d - d^2). Friction
-        is the preset's (model.py)."""
+        inner edges tangent to the rim circle of the foredome sphere's imprint, a = sqrt(2 R d - d^2). Once
+        the cap is buried (d > R - sqrt(R^2 - r^2): clay, a heavy probe) that is wider than the DM radius r,
+        because the collision sphere continues past the cap's edge. Friction is the preset's (model.py)."""
         p0, n = self.plane
         depth = max(-self.dome_clearance(), 0.0)
         c = self.d.qpos[0:3] + self.rot(DM)[:, 0] * self.fm.dome_center_x
@@ -583,6 +584,10 @@ class Mission:
             self.hand_off()
         if self.phase == SURFACE:
             self.penetration = float(self.d.userdata[cb.U_XMAX])
+            if STAB in self.attached and self.altitude(STAB) <= 0.0:
+                # the stabiliser canopy has come down on the surface: it lies there, its line slack
+                self.fm.release_line(2)
+                self.park(STAB)
         self._rec_alt_prev, self._rec_apex_prev, self._v_prev = h, apex, self.d.qvel[0:3].copy()
         self.fm.commit()
         self.record(f)
@@ -664,8 +669,8 @@ class Mission:
         f6 = np.empty(6)
         for k in range(self.d.ncon):
             c = self.d.contact[k]
-            if self.fm.dm_contact_geom in (c.geom1, c.geom2) and (c.geom1 in self.fm.surface_geoms
-                                                                 or c.geom2 in self.fm.surface_geoms):
+            if (c.geom1 in self.fm.dm_contact_geoms or c.geom2 in self.fm.dm_contact_geoms) and \
+                    (c.geom1 in self.fm.surface_geoms or c.geom2 in self.fm.surface_geoms):
                 mujoco.mj_contactForce(self.m, self.d, k, f6)
                 fn += f6[0]
                 ft += math.hypot(f6[1], f6[2])

@@ -114,13 +114,21 @@ class FlightModel:
         srf = scenario.surface
         self.soil: SoilParams = resolve_surface(srf.preset, dict(srf.params), srf.presets_file or None)
         spec = mujoco.MjSpec.from_file(str(MODEL_PATH))
-        # the foredome collision sphere is the soil law's: radius R, apex kept at its MJCF place
+        # the foredome collision sphere is the soil law's: radius R, apex kept at its MJCF place; the edge
+        # ring (radius r) sits at the cap base, cap height h = R - sqrt(R^2 - r^2), as does the visual cap
+        soil = self.soil
         dome = spec.geom("dm_foredome")
         apex_x = dome.pos[0] - dome.size[0]
-        dome.size[0], dome.pos[0] = self.soil.nose_radius_m, apex_x + self.soil.nose_radius_m
-        mu = self.soil.friction_coefficient
-        for name in ("dm_foredome", "ground") + tuple(f"rim{k}" for k in range(N_RIM)):
-            spec.geom(name).friction[0] = mu
+        dome.size[0], dome.pos[0] = soil.nose_radius_m, apex_x + soil.nose_radius_m
+        cap_h = soil.nose_radius_m - math.sqrt(soil.nose_radius_m ** 2 - soil.body_radius_m ** 2)
+        edge = spec.geom("dm_foredome_edge")
+        edge.size[0], edge.pos[0] = soil.body_radius_m, apex_x + cap_h + edge.size[1]
+        visual = spec.geom("dm_foredome_visual")
+        visual.size[0:3], visual.pos[0] = (cap_h, soil.body_radius_m, soil.body_radius_m), apex_x + cap_h
+        for name in ("dm_foredome", "dm_foredome_edge", "ground") + tuple(f"rim{k}" for k in range(N_RIM)):
+            spec.geom(name).friction[0] = soil.friction_coefficient
+            spec.geom(name).friction[1] = soil.torsional_friction_m
+            spec.geom(name).friction[2] = soil.rolling_friction_m
         mm, v = self.mass, scenario.vehicle
         ratio_s = mm.shield_entry / 90.737
         inert = {
@@ -153,6 +161,8 @@ class FlightModel:
                         SENSOR_SITES + ("dm_riser", "foredome_apex", "cover_bridle", "pilot_c", "main_c", "stab_c")}
         self.ground_mocap = int(m.body_mocapid[self.body_id["ground"]])
         self.dm_contact_geom = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "dm_foredome")
+        self.dm_contact_geoms = {self.dm_contact_geom,
+                                 mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "dm_foredome_edge")}
         self.ground_geom = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "ground")
         self.rim_mocap = [int(m.body_mocapid[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"rim{k}")])
                           for k in range(N_RIM)]

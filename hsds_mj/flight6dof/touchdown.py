@@ -29,8 +29,8 @@ REAL_LANDING = (
     ("penetration [m]", "max_penetration_m", 0.10, 0.14, "FACTS §4, S7: 12 cm (+-2 cm E)"),
     ("out of the hole", "left_crater", 1.0, 1.0, "FACTS §4, S7: bounced out onto the flat surface"),
     ("ends on the flat", "ends_on_flat", 1.0, 1.0, "FACTS §4, S7"),
-    ("slide [m]", "com_displacement_m", 0.30, 0.40, "FACTS §4, S7: 30-40 cm (CoM, first contact to rest)"),
-    ("tilt in the slide [deg]", "max_tilt_deg", 7.0, 13.0, "FACTS §4, S7: ~10 deg (+-3 deg E)"),
+    ("slide on the flat [m]", "slide_on_flat_m", 0.30, 0.40, "FACTS §4, S7: 30-40 cm after the bounce (CoM)"),
+    ("tilt the slide ends with [deg]", "slide_end_tilt_deg", 7.0, 13.0, "FACTS §4, S7: ~10 deg (+-3 deg E)"),
     ("wobbles", "wobbles", 4.0, 6.0, "FACTS §4, S7: 5 N-S oscillations (+-1 E)"),
     ("wobble decay per swing", "wobble_decay", 0.35, 0.65, "FACTS §4, S7: each ~half the one before"),
     ("at rest after [s]", "time_to_rest_s", 7.0, 13.0, "FACTS §4, S7: motion ends ~10 s after impact (SSP)"),
@@ -45,6 +45,16 @@ class TouchdownResult:
     mission: Mission
     pulse: dict
     motion: dict
+
+    @classmethod
+    def of(cls, m: Mission) -> "TouchdownResult":
+        """The figures of any flown mission that has landed (a touchdown, or a whole flight)."""
+        motion = landing_motion(m)
+        peaks = [p for p in motion["wobble_rate_peaks_rad_s"] if p >= WOBBLE_FLOOR_RAD_S]
+        motion["wobbles"] = float(len(peaks))
+        ratios = [b / a for a, b in zip(peaks[:-1], peaks[1:])]
+        motion["wobble_decay"] = float(np.median(ratios)) if ratios else math.nan
+        return cls(m, pulse_metrics(m), motion)
 
     def figures(self) -> dict:
         """Every figure by key (pulse and motion merged)."""
@@ -93,7 +103,8 @@ def touchdown(scenario: Scenario | None = None, *, surface: str | None = None, p
     aerodynamic forces. The foredome apex starts CLEARANCE_M above the surface.
     """
     sc = scenario if scenario is not None else load_scenario()
-    overrides = {"winds.model": "none"}
+    overrides = {"winds.model": "none", "winds.meridional_m_s": 0.0, "winds.surface_meridional_m_s": 0.0,
+                 "winds.turbulence": False}
     if surface is not None:
         overrides["surface.preset"] = surface
     if params:
@@ -115,9 +126,4 @@ def touchdown(scenario: Scenario | None = None, *, surface: str | None = None, p
     m.place_ground()
     m.begin_drop()
     m.run_until(START_S + duration_s)
-    motion = landing_motion(m)
-    peaks = [p for p in motion["wobble_rate_peaks_rad_s"] if p >= WOBBLE_FLOOR_RAD_S]
-    motion["wobbles"] = float(len(peaks))
-    ratios = [b / a for a, b in zip(peaks[:-1], peaks[1:])]
-    motion["wobble_decay"] = float(np.median(ratios)) if ratios else math.nan
-    return TouchdownResult(m, pulse_metrics(m), motion)
+    return TouchdownResult.of(m)

@@ -305,6 +305,8 @@ RULES = {
     "winds.model": _Choice(WIND_MODELS),
     "winds.scale": _Num(0.0, 5.0, "(factor)"),
     "winds.meridional_m_s": _Num(-200.0, 200.0, "m/s"),
+    "winds.surface_meridional_m_s": _Num(-50.0, 50.0, "m/s"),
+    "winds.surface_layer_m": _Num(0.0, 10.0e3, "m", lo_open=True),
     "winds.turbulence": _Bool(),
     "surface.preset": _Choice(SURFACE_PRESETS),
     "surface.elevation_m": _Num(-10.0e3, 10.0e3, "m"),

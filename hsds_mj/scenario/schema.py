@@ -87,7 +87,9 @@ class Atmosphere:
 class Winds:
     model: str = "dwe2005"                            # dwe2005 | flasar1997 | none
     scale: float = 1.0                                # multiplies the zonal profile (dispersions)
-    meridional_m_s: float = 0.0
+    meridional_m_s: float = 0.0                       # constant with height
+    surface_meridional_m_s: float = 0.0               # at the surface, falling linearly to 0 ...
+    surface_layer_m: float = 300.0                    # ... at this height (ENV §6: ~300 m PBL)
     turbulence: bool = False                          # seeded gusts, ENV §6 intensities
 
 

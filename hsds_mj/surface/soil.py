@@ -57,8 +57,8 @@ class SoilParams:
     """Parameters of the impact law, SI units; the array layout is ``ARRAY_FIELDS``.
 
     Material values have no defaults: they come from a preset (data/surfaces.toml). Soil-only fields
-    are ignored by a liquid and the reverse. ``friction_coefficient`` is for the later MuJoCo contact
-    phase and is not in the array.
+    are ignored by a liquid and the reverse. ``friction_coefficient``, ``rolling_friction_m`` and
+    ``torsional_friction_m`` are for the later MuJoCo contact phase and are not in the array.
     """
 
     kind: str                                # "soil" | "liquid"
@@ -74,6 +74,8 @@ class SoilParams:
     slam_coefficient: float                  # multiplies the von Karman added mass (liquid)
     drag_coefficient: float                  # liquid drag coefficient on A(x)
     friction_coefficient: float              # sliding, MuJoCo phase
+    rolling_friction_m: float                # rolling resistance length (torque / normal force), MuJoCo phase
+    torsional_friction_m: float              # resistance to spinning on the contact (torque / normal force), same
     nose_radius_m: float = 1.25              # foredome radius, E (docs/surface.md)
     body_radius_m: float = 0.65              # DM diameter 1.3 m, FACTS §1 (S30)
 
@@ -103,11 +105,12 @@ class SoilParams:
         return SoilParams(**{**asdict(self), **changes})
 
     @classmethod
-    def from_array(cls, array: np.ndarray, friction_coefficient: float) -> "SoilParams":
-        """Inverse of :meth:`to_array` (the gravity slot is dropped)."""
+    def from_array(cls, array: np.ndarray, **contact) -> "SoilParams":
+        """Inverse of :meth:`to_array` (the gravity slot is dropped); ``contact``: the contact-phase fields
+        (friction_coefficient, rolling_friction_m, torsional_friction_m)."""
         kind = "liquid" if array[KIND] > 0.5 else "soil"
         values = {n: float(array[i]) for i, n in enumerate(ARRAY_FIELDS) if 0 < i < GRAVITY}
-        return cls(kind=kind, friction_coefficient=friction_coefficient, **values)
+        return cls(kind=kind, **contact, **values)
 
 
 #: Names of the array slots, in order (``kind`` and ``gravity_m_s2`` included).

@@ -32,6 +32,8 @@ ONSET_FRACTION = 0.1
 #: that ends the main pulse (a later bounce is not fitted: its timing belongs to the contact phase).
 PULSE_MARGIN_S = 0.05
 PULSE_GAP_S = 0.01
+#: Unit of the fitted clock correction (the scaled unknown is in ms).
+SHIFT_UNIT_S = 1.0e-3
 #: Relative standard error above which a parameter is reported unconstrained.
 MAX_REL_SE = 0.5
 #: Singular values of the relative Jacobian below this fraction of the largest mark a null direction.
@@ -93,10 +95,10 @@ def _batched_jacobian(residuals, z, lower):
     return np.array(cols).T
 
 
-def _least_squares(residuals, p: _Params):
-    return least_squares(lambda z: residuals(z[None, :])[0], p.z0,
-                         jac=lambda z: _batched_jacobian(residuals, z, p.lower),
-                         bounds=(p.lower, np.full(len(p.z0), np.inf)), method="trf", x_scale=1.0,
+def _least_squares(residuals, z0, lower):
+    return least_squares(lambda z: residuals(z[None, :])[0], z0,
+                         jac=lambda z: _batched_jacobian(residuals, z, lower),
+                         bounds=(lower, np.full(len(z0), np.inf)), method="trf", x_scale=1.0,
                          xtol=1e-10, ftol=1e-10, gtol=1e-10, max_nfev=200)
 
 
@@ -198,7 +200,8 @@ def tune_impact(target: pd.DataFrame, surface: str = DEFAULT_PRESET, mass_kg=Non
     """Fit ``fit`` parameters of preset ``surface`` to a deceleration profile.
 
     Alignment: the target's onset (first crossing of 10 % of its peak) is put on the candidate's own
-    onset, so the fit never sees the unknown contact time. Samples from 50 ms before the onset to 50 ms
+    onset, so the fit never sees the unknown contact time; a small clock correction on top of that is
+    fitted with the parameters (the noisy onset is not exact), and its uncertainty enters their errors. Samples from 50 ms before the onset to 50 ms
     after the main pulse (or to ``window_s`` after the onset) are fitted; before contact the model
     reads zero. Residuals are weighted by ``sigma_m_s2`` (1 if absent). ``start`` gives starting values
     (default: the preset's); mass, speed and gravity default to the presets file's [reference].
@@ -236,38 +239,42 @@ def tune_impact(target: pd.DataFrame, surface: str = DEFAULT_PRESET, mass_kg=Non
         onsets = np.array([_crossing(run.time_s, d, ONSET_FRACTION * d.max()) for d in run.decel_m_s2])
         return run, onsets
 
-    def residuals(zs):
-        run, onsets = simulate(zs)
-        out = np.empty((len(zs), len(t)))
-        for k in range(len(zs)):
-            model = np.interp(t - t_on + onsets[k], run.time_s, run.decel_m_s2[k], left=0.0, right=0.0)
+    def residuals(zaug):
+        # the last unknown is a clock correction [SHIFT_UNIT_S] on top of the onset alignment: the noisy
+        # target onset is not exact, and fitting the correction puts its uncertainty into the errors
+        run, onsets = simulate(zaug[:, :-1])
+        out = np.empty((len(zaug), len(t)))
+        for k in range(len(zaug)):
+            dt = zaug[k, -1] * SHIFT_UNIT_S
+            model = np.interp(t - t_on + onsets[k] + dt, run.time_s, run.decel_m_s2[k], left=0.0, right=0.0)
             out[k] = (model - a) / s
         return out
 
-    sol = _least_squares(residuals, p)
-    n, k = len(t), len(sol.x)
+    sol = _least_squares(residuals, np.append(p.z0, 0.0), np.append(p.lower, -np.inf))
+    n, k = len(t), len(sol.x) - 1
     r = sol.fun
-    s2 = float(r @ r) / max(n - k, 1)
-    rel_j = sol.jac * np.where(sol.x != 0.0, np.abs(sol.x), 1.0)[None, :]
+    s2 = float(r @ r) / max(n - k - 1, 1)
+    rel_j = sol.jac * np.append(np.where(sol.x[:k] != 0.0, np.abs(sol.x[:k]), 1.0), 1.0)[None, :]
     _, sv, vt = np.linalg.svd(rel_j, full_matrices=False)
-    null = np.zeros(k, dtype=bool)
+    null = np.zeros(k + 1, dtype=bool)
     for sval, vec in zip(sv, vt):
         if sval < _RCOND * sv[0]:
             null |= np.abs(vec) > 0.1
+    null = null[:k]
     cov = np.linalg.pinv(sol.jac.T @ sol.jac, rcond=_RCOND ** 2) * s2
-    values = p.values(sol.x)
-    se = np.sqrt(np.maximum(np.diag(cov), 0.0)) * p.scale
+    values = p.values(sol.x[:k])
+    se = np.sqrt(np.maximum(np.diag(cov)[:k], 0.0)) * p.scale
     se[null] = np.inf
     with np.errstate(divide="ignore", invalid="ignore"):
         rel = np.where(values != 0.0, se / np.abs(values), np.inf)
     unconstrained = null | ~(rel <= MAX_REL_SE)
-    run, onsets = simulate(sol.x[None, :])
-    shift = onsets[0] - t_on
+    run, onsets = simulate(sol.x[None, :k])
+    shift = onsets[0] - t_on + sol.x[k] * SHIFT_UNIT_S
     fitted = np.interp(t + shift, run.time_s, run.decel_m_s2[0], left=0.0, right=0.0)
     aligned = pd.DataFrame({"time_s": t + shift, "decel_m_s2": a, "sigma_m_s2": s, "fit_m_s2": fitted})
     names = tuple(p.names)
     return TuneResult(
-        surface=surface, params=p.params(sol.x), names=names,
+        surface=surface, params=p.params(sol.x[:k]), names=names,
         values=dict(zip(names, map(float, values))), start_values=dict(zip(names, map(float, p.values(p.z0)))),
         std_errors=dict(zip(names, map(float, se))), rel_std_errors=dict(zip(names, map(float, rel))),
         unconstrained=tuple(nm for nm, u in zip(names, unconstrained) if u),
@@ -305,7 +312,7 @@ def fit_to_ranges(base: SoilParams, ranges: dict, fit, targets=RANGE_METRICS, ma
         run = simulate_impact(mass_kg, speed_m_s, p.matrix(zs, gravity_m_s2), gravity_m_s2, duration_s=duration_s)
         return (np.array([getattr(run, m) for m in targets]).T - mid) / half
 
-    sol = _least_squares(residuals, p)
+    sol = _least_squares(residuals, p.z0, p.lower)
     params = p.params(sol.x)
     return params, simulate_impact(mass_kg, speed_m_s, params, gravity_m_s2, duration_s=duration_s)
 

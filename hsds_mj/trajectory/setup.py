@@ -60,8 +60,10 @@ def build_environment(scenario: Scenario, streams: dict[str, np.random.SeedSeque
         perturbation_scale_m=a.perturbation_scale_m, gravity_wave_amplitude_k=a.gravity_wave_amplitude_k,
         gravity_wave_wavelength_m=a.gravity_wave_wavelength_m,
         rng=np.random.default_rng(streams["atmosphere"]))
-    winds = load_winds(w.model, scale=w.scale, meridional_m_s=w.meridional_m_s, turbulence=w.turbulence,
-                       rng=np.random.default_rng(streams["winds"]), latitude_deg=e.latitude_deg)
+    winds = load_winds(w.model, scale=w.scale, meridional_m_s=w.meridional_m_s,
+                       surface_meridional_m_s=w.surface_meridional_m_s, surface_layer_m=w.surface_layer_m,
+                       turbulence=w.turbulence, rng=np.random.default_rng(streams["winds"]),
+                       latitude_deg=e.latitude_deg)
     return flight_frames(scenario, atmosphere, winds)
 
 

@@ -125,6 +125,9 @@ class FlightModel:
         edge.size[0], edge.pos[0] = soil.body_radius_m, apex_x + cap_h + edge.size[1]
         visual = spec.geom("dm_foredome_visual")
         visual.size[0:3], visual.pos[0] = (cap_h, soil.body_radius_m, soil.body_radius_m), apex_x + cap_h
+        body = spec.geom("dm_body")                       # visual: the side wall from the cap base to the top
+        top = body.pos[0] + body.size[1]
+        body.size[1], body.pos[0] = 0.5 * (top - apex_x - cap_h), 0.5 * (top + apex_x + cap_h)
         for name in ("dm_foredome", "dm_foredome_edge", "ground") + tuple(f"rim{k}" for k in range(N_RIM)):
             spec.geom(name).friction[0] = soil.friction_coefficient
             spec.geom(name).friction[1] = soil.torsional_friction_m

@@ -192,7 +192,7 @@ def _floats(text, key, n):
     except ValueError:
         values = ()
     if len(values) != n:
-        raise InputError("command line", key, text, f"{n} comma-separated numbers")
+        raise InputError("<command line>", key, text, f"{n} comma-separated numbers")
     return values
 
 
@@ -206,7 +206,7 @@ def _cmd_touchdown(a):
     for item in a.param:
         name, sep, value = item.partition("=")
         if not sep:
-            raise InputError("command line", "--param", item, "NAME=VALUE, NAME a soil-law parameter")
+            raise InputError("<command line>", "--param", item, "NAME=VALUE, NAME a soil-law parameter")
         params[name.strip()] = _floats(value, f"--param {name.strip()}", 1)[0]
     sc = load_scenario(a.scenario) if a.scenario else None
     res = touchdown(sc, surface=a.surface, params=params, speed_m_s=a.speed_m_s,

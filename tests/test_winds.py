@@ -5,6 +5,8 @@ import pytest
 from hsds_mj.environment.atmosphere.hasi2005 import read_table
 from hsds_mj.environment.winds import (DWE_BLEND_TOP_M, DWE_TOP_M, GUST_CORRELATION_M, VERTICAL_GUST_RATIO,
                                        WIND_MODELS, WindModel, flasar1997, gust_rms, load_winds)
+from hsds_mj.errors import InputError
+from hsds_mj.scenario import load_scenario, scenario_with
 
 LAT_HUYGENS = -10.3
 OMEGA_A = 11.74  # ENV §1, Bird et al. 2005
@@ -80,6 +82,20 @@ def test_none_scale_and_meridional():
     s = load_winds("dwe2005", scale=1.5, meridional_m_s=-2.0)
     np.testing.assert_allclose(s.east_m_s, 1.5 * base.east_m_s)
     assert np.all(s.north_m_s == -2.0) and np.all(s.up_m_s == 0.0)
+
+
+def test_surface_layer_meridional_wind_falls_linearly_to_zero_at_the_layer_top():
+    w = load_winds("dwe2005", meridional_m_s=0.2, surface_meridional_m_s=-0.65, surface_layer_m=300.0)
+    north = w.enu(np.array([0.0, 150.0, 300.0, 1000.0]))[1]
+    np.testing.assert_allclose(north, [0.2 - 0.65, 0.2 - 0.325, 0.2, 0.2], atol=1e-12)
+    np.testing.assert_allclose(w.east_m_s, load_winds("dwe2005").east_m_s)
+
+
+def test_scenario_surface_layer_keys_are_checked():
+    sc = scenario_with(load_scenario(), **{"winds.surface_meridional_m_s": -0.3, "winds.surface_layer_m": 500.0})
+    assert (sc.winds.surface_meridional_m_s, sc.winds.surface_layer_m) == (-0.3, 500.0)
+    with pytest.raises(InputError, match="winds.surface_layer_m"):
+        scenario_with(load_scenario(), **{"winds.surface_layer_m": 0.0})
 
 
 def test_enu_is_linear_and_clamped():

@@ -518,7 +518,7 @@ class Mission:
         centre = c - np.dot(c - p0, n) * n                  # on the undisturbed surface
         r_nose = self.fm.soil.nose_radius_m
         radius = math.sqrt(max(2.0 * r_nose * depth - depth * depth, 0.0))
-        rot = self._surface_axes(n)
+        rot = self.surface_axes(n)
         g = self.fm.ground_mocap
         self.d.mocap_pos[g] = centre - depth * n
         mujoco.mju_mat2Quat(self.d.mocap_quat[g], rot.ravel())
@@ -627,7 +627,8 @@ class Mission:
         return math.inf if self.crater is None else self.crater["time_s"]
 
     @staticmethod
-    def _surface_axes(n):
+    def surface_axes(n):
+        """Columns: horizontal east-like and north-like unit vectors and the normal ``n`` (world axes)."""
         e = np.cross([0.0, 1.0, 0.0], n) if abs(n[1]) < 0.9 else np.cross([1.0, 0.0, 0.0], n)
         e /= np.linalg.norm(e)
         return np.column_stack([e, np.cross(n, e), n])
@@ -648,7 +649,7 @@ class Mission:
         self._set_plane(self.R @ (p_bf - self.o), n)
         g = self.fm.ground_mocap
         self.d.mocap_pos[g] = self.plane[0]
-        mujoco.mju_mat2Quat(self.d.mocap_quat[g], self._surface_axes(n).ravel())
+        mujoco.mju_mat2Quat(self.d.mocap_quat[g], self.surface_axes(n).ravel())
         self.d.userdata[cb.U_XMAX:cb.U_TIP_XMAX + 1] = 0.0
         self.fm.table[cb.H_SOIL_ON] = 1.0
         self.ground_set = True

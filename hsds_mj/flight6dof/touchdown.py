@@ -78,7 +78,7 @@ class TouchdownResult:
         t = rec[:, C_T] - m.times["impact"]
         keep = t >= 0.0
         p0, n = m.plane
-        axes = m._surface_axes(n)
+        axes = m.surface_axes(n)
         com = rec[keep, C_QPOS:C_QPOS + 3]
         local = (com - com[0]) @ axes
         qvel = rec[keep, C_QVEL:C_QVEL + 6]

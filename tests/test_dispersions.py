@@ -26,6 +26,21 @@ def test_samples_reproduce_the_covariance_of_the_flight_path_angle():
     assert np.mean(fpa) == pytest.approx(sc.entry.fpa_deg, abs=0.05)
 
 
+def test_surface_wind_is_dispersed_last_with_its_sigma():
+    """The surface-layer meridional wind scatters about the scenario's value with its 1-sigma, and, drawn
+    after everything else, leaves every other input of a sample as it was without it."""
+    sc = load_scenario()
+    root = np.random.SeedSequence(7)
+    draws = [draw_inputs(sc, sample_seed(root, k)) for k in range(600)]
+    wind = np.array([d["winds.surface_meridional_m_s"] for d in draws])
+    assert np.std(wind, ddof=1) == pytest.approx(sc.uncertainty.surface_wind_sigma_m_s, rel=0.12)
+    assert np.mean(wind) == pytest.approx(sc.winds.surface_meridional_m_s, abs=0.03)
+    calm = scenario_with(sc, **{"uncertainty.surface_wind_sigma_m_s": 0.0})
+    plain = draw_inputs(calm, sample_seed(root, 0))
+    assert plain.pop("winds.surface_meridional_m_s") == sc.winds.surface_meridional_m_s
+    assert {k: v for k, v in draws[0].items() if k != "winds.surface_meridional_m_s"} == plain
+
+
 def test_sample_k_is_reproducible_alone_and_differs_from_sample_j():
     sc, root = load_scenario(), np.random.SeedSequence(42)
     a, _ = dispersed_scenario(sc, root, 3)

@@ -81,8 +81,8 @@ def test_default_loads_with_facts_values():
     u = s.uncertainty
     assert u.entry_covariance_frame == "enu" and np.array(u.entry_covariance).shape == (6, 6)
     assert (u.atmosphere_density_sigma, u.atmosphere_models, u.wind_scale_sigma, u.aero_cd_sigma,
-            u.chute_cd_sigma, u.mass_sigma_kg, u.surface_presets) == (
-        0.1, ("hasi2005",), 0.1, 0.02, 0.05, 0.5, ("damp_sand",))
+            u.chute_cd_sigma, u.mass_sigma_kg, u.surface_presets, u.surface_wind_sigma_m_s) == (
+        0.1, ("hasi2005",), 0.1, 0.02, 0.05, 0.5, ("damp_sand",), 0.2)
 
 
 def test_default_covariance_gives_the_facts_fpa_sigma():

@@ -324,6 +324,7 @@ RULES = {
     "uncertainty.chute_cd_sigma": _RELSIGMA,
     "uncertainty.mass_sigma_kg": _Num(0.0, 100.0, "kg"),
     "uncertainty.surface_presets": _ChoiceList(SURFACE_PRESETS),
+    "uncertainty.surface_wind_sigma_m_s": _Num(0.0, 10.0, "m/s"),
     "simulation.dof": _Choice(DOF_VALUES),
     "simulation.rtol": _Num(0.0, 1.0e-3, lo_open=True),
     "simulation.atol_m": _Num(0.0, 1.0e3, "m", lo_open=True),

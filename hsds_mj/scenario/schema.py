@@ -123,6 +123,7 @@ class Uncertainty:
     chute_cd_sigma: float = 0.0
     mass_sigma_kg: float = 0.0
     surface_presets: tuple = ()
+    surface_wind_sigma_m_s: float = 0.0               # 1-sigma of winds.surface_meridional_m_s
 
 
 @dataclass(frozen=True)

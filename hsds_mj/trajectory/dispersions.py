@@ -53,6 +53,9 @@ def draw_inputs(scenario: Scenario, seed: np.random.SeedSequence) -> dict:
     if u.surface_presets:
         out["surface.preset"] = str(rng.choice(list(u.surface_presets)))
     out["scenario.master_seed"] = int(rng.integers(0, 2**63 - 1))
+    # drawn last, so that adding it left every earlier draw of a sample as it was
+    out["winds.surface_meridional_m_s"] = scenario.winds.surface_meridional_m_s + \
+        u.surface_wind_sigma_m_s * float(rng.standard_normal())
     return out
 
 

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -11,7 +12,9 @@ from hsds_mj.environment.gravity import gravity_accel_xyz
 from hsds_mj.flight6dof import Mission, Timesteps, result_of, simulate_6dof
 from hsds_mj.flight6dof import callback as cb
 from hsds_mj.flight6dof.mission import MAIN_NO_SHIELD, STABILISER
-from hsds_mj.flight6dof.model import DM, MAIN, STAB, check_offsets
+import hsds_mj
+from hsds_mj.flight6dof.model import DM, MAIN, MODEL_PATH, STAB, check_offsets
+from hsds_mj.render.scene import MODEL_PATH as RENDER_MODEL_PATH
 from hsds_mj.flight6dof.truth import C_QPOS, C_QVEL, C_T, C_UD
 from hsds_mj.scenario import load_scenario, scenario_with
 from hsds_mj.trajectory.setup import build_environment
@@ -253,3 +256,12 @@ def test_simulate_6dof_leaves_no_passive_callback_behind(default_flight):
     """MuJoCo's mjcb_passive is process-global: after a flight, a later model (the render scene, a
     user's) must not run the flight callback."""
     assert CALLBACK_AFTER_FLIGHT == [None]
+
+
+def test_the_model_file_is_read_from_inside_the_package():
+    """An installed package has models/ only inside hsds_mj/ (package data; in the repository it is a link
+    to the top-level folder): the engine and the renderer must read it from there, not from beside the
+    package, where only a source checkout has it."""
+    package = Path(hsds_mj.__file__).resolve().parent
+    for path in (MODEL_PATH, RENDER_MODEL_PATH):
+        assert path.parent.parent == package and path.is_file()

@@ -23,7 +23,7 @@ from ..surface.soil import PENETROMETER_TIP_AREA_M2, SoilParams
 from ..trajectory.setup import FlightEnvironment
 from . import callback as cb
 
-MODEL_PATH = Path(__file__).resolve().parents[2] / "models" / "huygens.xml"
+MODEL_PATH = Path(__file__).resolve().parents[1] / "models" / "huygens.xml"   # shipped in the package
 
 #: Body order of the free joints (the callback's body blocks follow it).
 BODIES = ("dm", "shield", "cover", "pilot", "main", "stab")

@@ -16,7 +16,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-MODEL_PATH = Path(__file__).resolve().parents[2] / "models" / "huygens.xml"
+MODEL_PATH = Path(__file__).resolve().parents[1] / "models" / "huygens.xml"   # shipped in the package
 #: Nominal canopy diameters [m] (FACTS §2b) and line lengths [m] from the riser point (models/huygens.xml).
 CANOPY_DIAMETER_M = {"pilot": 2.59, "main": 8.30, "stab": 3.03}
 #: Canopy gore colours (even, odd) and metal/foil colours of the rigid parts.

@@ -67,6 +67,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--speed-m-s", type=float, default=None, help="downward speed at touchdown (default: reference)")
     p.add_argument("--drift-m-s", default="0,0", help="horizontal velocity at touchdown, east,north (default 0,0)")
     p.add_argument("--tilt-deg", type=float, default=0.0, help="axis tilt at touchdown (default 0)")
+    p.add_argument("--spin-rpm", type=float, default=0.0, help="spin about the axis at touchdown (default 0)")
     p.add_argument("--mass-kg", type=float, default=None, help="descent-module mass (default: the model's)")
     p.add_argument("--duration-s", type=float, default=12.0, help="flown time from the drop (default 12)")
     p.add_argument("--out", default=None, help="CSV of the motion from first contact")
@@ -210,7 +211,8 @@ def _cmd_touchdown(a):
         params[name.strip()] = _floats(value, f"--param {name.strip()}", 1)[0]
     sc = load_scenario(a.scenario) if a.scenario else None
     res = touchdown(sc, surface=a.surface, params=params, speed_m_s=a.speed_m_s,
-                    drift_m_s=_floats(a.drift_m_s, "--drift-m-s", 2), tilt_deg=a.tilt_deg, mass_kg=a.mass_kg,
+                    drift_m_s=_floats(a.drift_m_s, "--drift-m-s", 2), tilt_deg=a.tilt_deg, spin_rpm=a.spin_rpm,
+                    mass_kg=a.mass_kg,
                     duration_s=a.duration_s)
     if a.out:
         out = Path(a.out)

@@ -91,7 +91,7 @@ class TouchdownResult:
 
 def touchdown(scenario: Scenario | None = None, *, surface: str | None = None, params: dict | None = None,
               speed_m_s: float | None = None, drift_m_s: tuple = (0.0, 0.0), tilt_deg: float = 0.0,
-              mass_kg: float | None = None, duration_s: float = 12.0, aero: bool = True,
+              spin_rpm: float = 0.0, mass_kg: float | None = None, duration_s: float = 12.0, aero: bool = True,
               timesteps: Timesteps = Timesteps()) -> TouchdownResult:
     """Drop the DM alone onto a surface and fly the contact phase for ``duration_s`` [s].
 
@@ -99,7 +99,8 @@ def touchdown(scenario: Scenario | None = None, *, surface: str | None = None, p
     name) and ``params`` (soil-law overrides, merged over the scenario's [surface.params]) change the last.
     The air is still (winds off): ``drift_m_s`` = (east, north) is the horizontal velocity at touchdown,
     ``speed_m_s`` the downward speed (default: the presets' reference speed), ``tilt_deg`` the axis tilt
-    about the north axis, ``mass_kg`` the DM mass (inertia scaled with it). ``aero=False`` drops the DM's
+    about the north axis, ``spin_rpm`` the spin about the axis (the default flight lands at ~3 rpm),
+    ``mass_kg`` the DM mass (inertia scaled with it). ``aero=False`` drops the DM's
     aerodynamic forces. The foredome apex starts CLEARANCE_M above the surface.
     """
     sc = scenario if scenario is not None else load_scenario()
@@ -122,7 +123,8 @@ def touchdown(scenario: Scenario | None = None, *, surface: str | None = None, p
         m.fm.table[m.fm.body(DM) + cb.B_AERO_ON] = 0.0
     apex_below_com = m.fm.soil.nose_radius_m - m.fm.dome_center_x
     speed = reference_conditions()[1] if speed_m_s is None else speed_m_s
-    m.place_train(apex_below_com + CLEARANCE_M, speed, tilt_deg=tilt_deg, drift_m_s=tuple(drift_m_s))
+    m.place_train(apex_below_com + CLEARANCE_M, speed, tilt_deg=tilt_deg, spin_rpm=spin_rpm,
+                  drift_m_s=tuple(drift_m_s))
     m.place_ground()
     m.begin_drop()
     m.run_until(START_S + duration_s)

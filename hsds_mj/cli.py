@@ -199,9 +199,9 @@ def _floats(text, key, n):
 
 def _cmd_touchdown(a):
     import math
-    import os
 
     from .flight6dof.touchdown import touchdown
+    from .io.files import write_atomic
     from .scenario import load_scenario
     params = {}
     for item in a.param:
@@ -215,10 +215,7 @@ def _cmd_touchdown(a):
                     mass_kg=a.mass_kg,
                     duration_s=a.duration_s)
     if a.out:
-        out = Path(a.out)
-        tmp = out.with_name(f".{out.name}.partial")
-        res.motion_frame().to_csv(tmp, index=False, float_format="%.6g")
-        os.replace(tmp, out)
+        write_atomic(a.out, lambda p: res.motion_frame().to_csv(p, index=False, float_format="%.6g"))
     if a.json:
         figures = {k: v for k, v in res.figures().items() if not isinstance(v, list)}
         print(json.dumps({k: (None if isinstance(v, float) and not math.isfinite(v) else v)

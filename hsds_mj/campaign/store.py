@@ -8,13 +8,14 @@ from __future__ import annotations
 
 import json
 import numbers
-import os
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
+
+from ..io.files import write_atomic
 
 CAMPAIGN_FILE = "campaign.json"
 RUNS_FILE = "runs.parquet"
@@ -49,13 +50,6 @@ def run_schema(overrides: dict) -> pa.Schema:
                       pa.field("status", pa.string(), nullable=False), pa.field("error", pa.string())])
 
 
-def _atomic(path: Path, write) -> Path:
-    tmp = path.with_name(f".{path.name}.tmp")
-    write(tmp)
-    os.replace(tmp, path)
-    return path
-
-
 def _part_path(out: Path, k: int) -> Path:
     return out / PARTS_DIR / f"run_{k:05d}.parquet"
 
@@ -64,7 +58,7 @@ def write_part(out: Path, row: dict, schema: pa.Schema) -> Path:
     """Store one finished run (a dict with every column of ``schema``) as its own part file."""
     table = pa.Table.from_pylist([row], schema=schema)
     (out / PARTS_DIR).mkdir(exist_ok=True)
-    return _atomic(_part_path(out, row["run"]), lambda p: pq.write_table(table, p))
+    return write_atomic(_part_path(out, row["run"]), lambda p: pq.write_table(table, p))
 
 
 def _part_files(out: Path) -> dict[int, Path]:
@@ -90,7 +84,7 @@ def consolidate(out: Path, schema: pa.Schema) -> Path:
     """Merge the part files into ``runs.parquet`` (sorted by run index, one row group), then remove them."""
     tables = _tables(out)
     table = (pa.concat_tables(tables) if tables else schema.empty_table()).sort_by("run").combine_chunks()
-    path = _atomic(out / RUNS_FILE, lambda p: pq.write_table(table, p))
+    path = write_atomic(out / RUNS_FILE, lambda p: pq.write_table(table, p))
     for p in _part_files(out).values():
         p.unlink()
     if (out / PARTS_DIR).is_dir() and not any((out / PARTS_DIR).iterdir()):
@@ -108,7 +102,7 @@ def load_runs(out) -> pd.DataFrame:
 
 def write_campaign_file(out: Path, record: dict) -> Path:
     """Write ``campaign.json``."""
-    return _atomic(out / CAMPAIGN_FILE, lambda p: p.write_text(json.dumps(record, indent=1) + "\n"))
+    return write_atomic(out / CAMPAIGN_FILE, lambda p: p.write_text(json.dumps(record, indent=1) + "\n"))
 
 
 def read_campaign_file(out: Path) -> dict:

@@ -137,22 +137,14 @@ def test_rolling_resistance_is_coulomb_damping_of_the_rocking():
     m, _ = _rocking(8.0, 0.01)
     rec = np.array(m.rec)
     tilt = tilt_deg(rec[:, C_QPOS:C_QPOS + 7], m.plane[1])
-    signed = tilt * np.sign(_lean(rec))
-    turning = [abs(signed[k]) for k in range(1, len(signed) - 1)
-               if abs(signed[k]) >= abs(signed[k - 1]) and abs(signed[k]) > abs(signed[k + 1])
-               and abs(signed[k]) > 0.5]
+    turning = [tilt[k] for k in range(1, len(tilt) - 1)          # the tilt's maxima, one per half swing
+               if tilt[k] >= tilt[k - 1] and tilt[k] > tilt[k + 1] and tilt[k] > 0.5]
     drops = -np.diff(turning[1:])          # from the first swing back: the touchdown itself loses more
     arm = m.fm.dome_center_x
     assert len(drops) >= 3
     assert drops == pytest.approx(math.degrees(2.0 * 0.01 / arm), rel=0.05)
     still = landing_motion(_rocking(1.0, 0.051, duration_s=3.0)[0])
     assert still["time_to_rest_s"] < 1.0 and 0.3 < still["final_tilt_deg"] <= 1.0 + 1e-3   # held, not righted
-
-
-def _lean(rec):
-    """The probe axis' east component (world x; the tilt of _rocking is about north)."""
-    w, x, y, z = rec[:, C_QPOS + 3:C_QPOS + 7].T
-    return 1.0 - 2.0 * (y * y + z * z)
 
 
 @pytest.fixture(scope="module")

@@ -23,7 +23,7 @@ from hsds_mj.trajectory.setup import build_environment
 @pytest.fixture(scope="module")
 def calm():
     """The default scenario without wind (single-phase tests) and its environment."""
-    sc = scenario_with(load_scenario(), **{"winds.model": "none"})
+    sc = scenario_with(load_scenario(), **{"winds.model": "none", "winds.surface_meridional_m_s": 0.0})
     return sc, build_environment(sc)
 
 
@@ -166,9 +166,7 @@ def test_entry_aoa_oscillation_frequency_matches_static_stability(calm):
     sqrt(q S D SM CN_alpha / I_t) within 10 %."""
     sc = scenario_with(calm[0], **{"entry.aoa_deg": 10.0, "entry.spin_rpm": 0.0})
     m = Mission(sc, calm[1])
-    m._r0_bf, m._v0 = m.r_bf(), float(np.linalg.norm(m.d.qvel[0:3]))
-    m.times["entry_interface"] = 0.0
-    m._rec_alt_prev, m._rec_apex_prev, m._v_prev = m.altitude(), math.inf, m.d.qvel[0:3].copy()
+    m.begin()
     m.run_until(215.0)
     rec = np.array(m.rec)
     t, ud = rec[:, C_T], rec[:, C_UD:]

@@ -51,9 +51,10 @@
       <geom name="dm_body" type="cylinder" size="0.65 0.325" pos="-0.025 0 0" euler="0 90 0" rgba="0.75 0.7 0.55 1"/>
       <geom name="dm_foredome_visual" type="ellipsoid" size="0.18 0.65 0.65" pos="-0.35 0 0" rgba="0.8 0.75 0.6 1"/>
       <geom name="dm_top_platform" type="cylinder" size="0.55 0.03" pos="0.33 0 0" euler="0 90 0" rgba="0.6 0.6 0.6 1"/>
-      <!-- collision: the foredome as a sphere, apex at x = -0.53, and its edge ring (the DM's 0.65 m radius at
-           the cap base, and 0.2 m of the side wall above it) as a cylinder; radius and places are set from the surface preset (model.py).
-           condim 6: sliding, torsional and rolling friction in the contact phase. -->
+      <!-- collision: the foredome cap as a sphere, apex at x = -0.53, and its edge ring (the DM's 0.65 m radius at
+           the cap base, and 0.2 m of the side wall above it) as a cylinder. These are stand-ins for a bare viewer:
+           model.py replaces them by one convex mesh, the hull of the cap cut at its edge on that side wall, built
+           from the surface preset's radii (foredome_hull). condim 6: sliding, torsional and rolling friction. -->
       <geom name="dm_foredome" type="sphere" size="1.75" pos="1.22 0 0" contype="1" conaffinity="0" group="3"
             condim="6" friction="0.4 0.005 0.03" rgba="0 0 0 0"/>
       <geom name="dm_foredome_edge" type="cylinder" size="0.65 0.1" pos="-0.305 0 0" euler="0 90 0" contype="1"

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import mujoco
 import numpy as np
 import pytest
 
@@ -92,12 +93,49 @@ def test_tilted_touchdown_gets_a_righting_moment():
     assert tilt[rec[:, 0] <= m.crater_time()][-1] < 9.5
 
 
+@pytest.mark.parametrize("tilt", [0.0, 10.0, 21.0, 23.0, 35.0])
+def test_foredome_hull_is_the_cap_cut_at_its_edge(tilt):
+    """The collision mesh over a plane: its clearance is the cap sphere's lowest point below the edge tilt
+    asin(r/R) = 21.8 deg, the edge ring's beyond it, where an uncut sphere would reach lower (0.1 mm: the
+    facets are 0.5 deg apart); FlightModel.lowest_point gives the same."""
+    m = Mission(load_scenario())
+    fm, th = m.fm, math.radians(tilt)
+    r_nose, r = fm.soil.nose_radius_m, fm.soil.body_radius_m
+    axis = np.array([math.sin(th), 0.0, math.cos(th)])
+    rot = np.column_stack([axis, [0.0, 1.0, 0.0], np.cross(axis, [0.0, 1.0, 0.0])])
+    m.d.qpos[0:3] = (0.0, 0.0, 0.6)
+    mujoco.mju_mat2Quat(m.d.qpos[3:7], rot.ravel())
+    m.d.mocap_pos[fm.ground_mocap], m.d.mocap_quat[fm.ground_mocap] = (0.0, 0.0, 0.0), (1.0, 0.0, 0.0, 0.0)
+    mujoco.mj_forward(m.m, m.d)
+    clearance = mujoco.mj_geomDistance(m.m, m.d, fm.dm_contact_geom, fm.ground_geom, 2.0, np.zeros(6))
+    sphere_low = 0.6 + fm.dome_center_x * math.cos(th) - r_nose
+    edge_low = 0.6 + (fm.dome_center_x - math.sqrt(r_nose ** 2 - r ** 2)) * math.cos(th) - r * math.sin(th)
+    past_edge = th > math.asin(r / r_nose)
+    expected = edge_low if past_edge else sphere_low
+    assert clearance == pytest.approx(expected, abs=1e-4)
+    assert fm.lowest_point(m.d.qpos[0:3], axis, np.array([0.0, 0.0, 1.0]))[0][2] == pytest.approx(expected, abs=1e-9)
+
+
+def test_a_buried_cap_leaves_a_hole_of_the_dm_radius():
+    """A 319 kg probe digs past the cap height (0.125 m at R = 1.75 m): the crater's rim circle is the DM
+    radius, not the wider imprint the uncut sphere would leave (0.77 m), and the hull's side wall stands
+    in the hole touching, not crossing, the rim."""
+    m = drop(mass_kg=319.0, duration_s=0.6)
+    soil = m.fm.soil
+    cap_h = soil.nose_radius_m - math.sqrt(soil.nose_radius_m ** 2 - soil.body_radius_m ** 2)
+    assert m.crater["depth_m"] > cap_h + 0.03
+    assert m.crater["radius_m"] == pytest.approx(soil.body_radius_m)
+    gaps = [mujoco.mj_geomDistance(m.m, m.d, m.fm.dm_contact_geom, g, 1.0, np.zeros(6)) for g in m.fm.rim_geom]
+    assert min(gaps) > -1e-3
+
+
 def test_drift_and_bounce_take_the_probe_out_of_its_hole_and_friction_stops_it():
-    """Drifting at 0.7 m/s at touchdown, the DM keeps its drift through the pulse (the law is normal only),
+    """Drifting at 1 m/s at touchdown, the DM keeps its drift through the pulse (the law is normal only),
     bounces at ~0.6 m/s (damp sand, S7) and comes down beyond the rim; it slides on the flat, friction
     (mu = 0.4) and rolling resistance stop it, and it comes to rest nearly upright. Without the drift the
-    same bounce lands it back in its hole."""
-    m = drop(drift=(0.7, 0.0), duration_s=12.0)
+    same bounce lands it back in its hole. (At 0.6-0.75 m/s, no spin, it gets out, but rocks back over the
+    rim's edge into its hole and rests there leaning 14-23 deg; from 0.8 m/s it stays out.)"""
+    m = drop(drift=(1.0, 0.0), duration_s=12.0)
     motion = landing_motion(m)
     assert motion["left_crater"] and motion["ends_on_flat"]
     assert 0.1 < motion["slide_on_flat_m"] < 1.0

@@ -56,8 +56,7 @@ def landing_motion(m: Mission, rest_speed_m_s: float = 0.01, rest_rate_rad_s: fl
     qpos = rec[:, C_QPOS:C_QPOS + 7]
     qvel = rec[:, C_QVEL:C_QVEL + 6]
     after = t >= 0.0
-    c = qpos[:, 0:3] + _axis(qpos) * m.fm.dome_center_x
-    low = c - m.fm.soil.nose_radius_m * n
+    low = m.fm.lowest_point(qpos[:, 0:3], _axis(qpos), n)
     height = (low - p0) @ n
     horiz = low - np.outer(height, n)
     com = qpos[:, 0:3] - np.outer((qpos[:, 0:3] - p0) @ n, n)

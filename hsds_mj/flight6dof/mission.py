@@ -509,15 +509,15 @@ class Mission:
     def hand_off(self):
         """Keep the crater and give the surface to MuJoCo contacts: the ground plane lowered to the crater
         floor (the foredome's lowest point now), and the rim: 16 boxes, tops on the undisturbed surface,
-        inner edges tangent to the rim circle of the foredome sphere's imprint, a = sqrt(2 R d - d^2). Once
-        the cap is buried (d > R - sqrt(R^2 - r^2): clay, a heavy probe) that is wider than the DM radius r,
-        because the collision sphere continues past the cap's edge. Friction is the preset's (model.py)."""
+        inner edges tangent to the rim circle of the foredome's imprint: the cap's, a = sqrt(2 R d - d^2),
+        or the DM radius r once the cap is buried (d > R - sqrt(R^2 - r^2): clay, a heavy probe), the
+        collision hull's side wall then standing in the hole. Friction is the preset's (model.py)."""
         p0, n = self.plane
         depth = max(-self.dome_clearance(), 0.0)
         c = self.d.qpos[0:3] + self.rot(DM)[:, 0] * self.fm.dome_center_x
         centre = c - np.dot(c - p0, n) * n                  # on the undisturbed surface
         r_nose = self.fm.soil.nose_radius_m
-        radius = math.sqrt(max(2.0 * r_nose * depth - depth * depth, 0.0))
+        radius = min(math.sqrt(max(2.0 * r_nose * depth - depth * depth, 0.0)), self.fm.soil.body_radius_m)
         rot = self.surface_axes(n)
         g = self.fm.ground_mocap
         self.d.mocap_pos[g] = centre - depth * n
@@ -661,8 +661,7 @@ class Mission:
         if not self.ground_set:
             return math.inf
         p0, n = self.plane
-        c = self.d.qpos[0:3] + self.rot(DM)[:, 0] * self.fm.dome_center_x
-        return float(np.dot(c - p0, n) - self.fm.soil.nose_radius_m)
+        return float(np.dot(self.fm.lowest_point(self.d.qpos[0:3], self.rot(DM)[:, 0], n)[0] - p0, n))
 
     def contact_force(self):
         """(normal, tangential) MuJoCo contact force of the surface (ground, crater rim) on the DM [N]."""

@@ -34,6 +34,13 @@ LINES = (("t_pilot", COVER, "cover_bridle", PILOT, "pilot_c"), ("t_main", DM, "d
 WELDS = ("w_shield", "w_cover", "w_pilot", "w_main", "w_stab")
 #: Mocap bodies of the crater rim (models/huygens.xml).
 N_RIM = 16
+#: Height of the DM side wall in the foredome's collision hull, above the cap's edge [m] (deeper than any
+#: crater the cap's edge reaches, so a buried cap meets the crater wall with its side).
+FOREDOME_SIDE_M = 0.2
+#: Polar step of the hull's rings on the cap [deg] and its points per ring (even: a ring point lies in
+#: every tilt plane through the axis' azimuth 0). Halving the step and 64 points change the default
+#: landing by 0.1 deg of tilt and 0.15 s of time to rest, at 1.2x its run time (docs/surface.md).
+HULL_STEP_DEG, HULL_RING_POINTS = 0.5, 48
 SENSOR_SITES = ("hasi_servo", "hasi_piezo", "casu", "rasu", "ssp_penetrometer", "ssp_acci", "rau_1", "rau_2",
                 "disr", "api_s", "api_v")
 
@@ -105,6 +112,22 @@ def canopy_inertia(mass_kg: float, diameter_m: float) -> np.ndarray:
     return np.array([2.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0]) * mass_kg * r2
 
 
+def foredome_hull(nose_radius_m: float, body_radius_m: float, apex_x_m: float,
+                  side_m: float = FOREDOME_SIDE_M) -> np.ndarray:
+    """Points whose convex hull is the foredome [m, DM frame, axis +x]: the apex, rings on the spherical cap
+    (radius R, centre apex + R) up to its edge at radius r, and the edge ring raised by ``side_m``."""
+    r_nose, r = nose_radius_m, body_radius_m
+    th_edge = math.asin(r / r_nose)
+    rings = max(8, math.ceil(math.degrees(th_edge) / HULL_STEP_DEG))
+    th = th_edge * np.arange(1, rings + 1) / rings
+    ph = 2.0 * math.pi * np.arange(HULL_RING_POINTS) / HULL_RING_POINTS
+    cap = np.stack(np.broadcast_arrays((apex_x_m + r_nose - r_nose * np.cos(th))[:, None],
+                                       (r_nose * np.sin(th))[:, None] * np.cos(ph),
+                                       (r_nose * np.sin(th))[:, None] * np.sin(ph)), -1).reshape(-1, 3)
+    side = np.column_stack([np.full_like(ph, cap[-1, 0] + side_m), r * np.cos(ph), r * np.sin(ph)])
+    return np.vstack([[apex_x_m, 0.0, 0.0], cap, side])
+
+
 class FlightModel:
     """The compiled model, its data, the callback table (a view of ``model.numeric_data``) and indices."""
 
@@ -114,21 +137,23 @@ class FlightModel:
         srf = scenario.surface
         self.soil: SoilParams = resolve_surface(srf.preset, dict(srf.params), srf.presets_file or None)
         spec = mujoco.MjSpec.from_file(str(MODEL_PATH))
-        # the foredome collision sphere is the soil law's: radius R, apex kept at its MJCF place; the edge
-        # ring (radius r) sits at the cap base, cap height h = R - sqrt(R^2 - r^2), as does the visual cap
+        # the foredome collision shape is the soil law's: the convex hull of the cap (radius R, apex kept at
+        # its MJCF place) and the edge ring (radius r) with FOREDOME_SIDE_M of the side wall above it; the
+        # MJCF's sphere and edge cylinder are its stand-ins for a bare viewer. The visual cap follows.
         soil = self.soil
         dome = spec.geom("dm_foredome")
         apex_x = dome.pos[0] - dome.size[0]
-        dome.size[0], dome.pos[0] = soil.nose_radius_m, apex_x + soil.nose_radius_m
         cap_h = soil.nose_radius_m - math.sqrt(soil.nose_radius_m ** 2 - soil.body_radius_m ** 2)
-        edge = spec.geom("dm_foredome_edge")
-        edge.size[0], edge.pos[0] = soil.body_radius_m, apex_x + cap_h + edge.size[1]
+        spec.add_mesh(name="dm_foredome_hull",
+                      uservert=foredome_hull(soil.nose_radius_m, soil.body_radius_m, apex_x).ravel().tolist())
+        dome.type, dome.meshname, dome.pos, dome.size = mujoco.mjtGeom.mjGEOM_MESH, "dm_foredome_hull", [0, 0, 0], [0, 0, 0]
+        spec.delete(spec.geom("dm_foredome_edge"))
         visual = spec.geom("dm_foredome_visual")
         visual.size[0:3], visual.pos[0] = (cap_h, soil.body_radius_m, soil.body_radius_m), apex_x + cap_h
         body = spec.geom("dm_body")                       # visual: the side wall from the cap base to the top
         top = body.pos[0] + body.size[1]
         body.size[1], body.pos[0] = 0.5 * (top - apex_x - cap_h), 0.5 * (top + apex_x + cap_h)
-        for name in ("dm_foredome", "dm_foredome_edge", "ground") + tuple(f"rim{k}" for k in range(N_RIM)):
+        for name in ("dm_foredome", "ground") + tuple(f"rim{k}" for k in range(N_RIM)):
             spec.geom(name).friction[0] = soil.friction_coefficient
             spec.geom(name).friction[1] = soil.torsional_friction_m
             spec.geom(name).friction[2] = soil.rolling_friction_m
@@ -164,14 +189,13 @@ class FlightModel:
                         SENSOR_SITES + ("dm_riser", "foredome_apex", "cover_bridle", "pilot_c", "main_c", "stab_c")}
         self.ground_mocap = int(m.body_mocapid[self.body_id["ground"]])
         self.dm_contact_geom = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "dm_foredome")
-        self.dm_contact_geoms = {self.dm_contact_geom,
-                                 mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "dm_foredome_edge")}
+        self.dm_contact_geoms = {self.dm_contact_geom}
         self.ground_geom = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "ground")
         self.rim_mocap = [int(m.body_mocapid[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"rim{k}")])
                           for k in range(N_RIM)]
         self.rim_geom = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"rim{k}") for k in range(N_RIM)]
         self.surface_geoms = {self.ground_geom, *self.rim_geom}
-        self.dome_center_x = float(m.geom_pos[self.dm_contact_geom][0])
+        self.dome_center_x = float(apex_x + soil.nose_radius_m)   # the cap sphere's centre on the DM axis
         self.table = m.numeric_data  # a view: writes reach the callback
         self.stowed_pos = {n: m.body_pos[self.body_id[n]].copy() for n in BODIES}
         self.deployed_inertia = {
@@ -184,6 +208,19 @@ class FlightModel:
         self._fill_table()
         self._set_lines()
         check_offsets(m, self.data)
+
+    def lowest_point(self, com, axis, normal) -> np.ndarray:
+        """The foredome hull's lowest point along -``normal`` [m, world], per row of the DM's CoM position and
+        axis (+x, world): the cap sphere's lowest point up to the tilt asin(r / R), beyond it the edge ring's."""
+        com, axis = np.atleast_2d(com), np.atleast_2d(axis)
+        r_nose, r = self.soil.nose_radius_m, self.soil.body_radius_m
+        cos_a = axis @ normal
+        on_cap = cos_a >= math.sqrt(r_nose * r_nose - r * r) / r_nose
+        cap = com + axis * self.dome_center_x - r_nose * normal
+        across = normal - cos_a[:, None] * axis
+        across /= np.maximum(np.linalg.norm(across, axis=1), 1e-12)[:, None]
+        edge = com + axis * (self.dome_center_x - math.sqrt(r_nose * r_nose - r * r)) - r * across
+        return np.where(on_cap[:, None], cap, edge)
 
     # --- numeric table ------------------------------------------------------------------------
     def _table_layout(self) -> int:

@@ -76,7 +76,7 @@ class SoilParams:
     friction_coefficient: float              # sliding, MuJoCo phase
     rolling_friction_m: float                # rolling resistance length (torque / normal force), MuJoCo phase
     torsional_friction_m: float              # resistance to spinning on the contact (torque / normal force), same
-    nose_radius_m: float = 1.25              # foredome radius, E (docs/surface.md)
+    nose_radius_m: float = 1.75              # foredome radius, D/E: the presets' (docs/surface.md, "Foredome")
     body_radius_m: float = 0.65              # DM diameter 1.3 m, FACTS §1 (S30)
 
     def __post_init__(self):

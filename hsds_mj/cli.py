@@ -65,10 +65,16 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
                    help="soil-law override, repeatable (e.g. unload_modulus_pa=2e6)")
     p.add_argument("--speed-m-s", type=float, default=None, help="downward speed at touchdown (default: reference)")
-    p.add_argument("--drift-m-s", default="0,0", help="horizontal velocity at touchdown, east,north (default 0,0)")
-    p.add_argument("--tilt-deg", type=float, default=0.0, help="axis tilt at touchdown (default 0)")
-    p.add_argument("--spin-rpm", type=float, default=0.0, help="spin about the axis at touchdown (default 0)")
+    p.add_argument("--drift-m-s", default=None, help="horizontal velocity at touchdown, east,north (default 0,0)")
+    p.add_argument("--tilt-deg", type=float, default=None, help="axis tilt at touchdown (default 0)")
+    p.add_argument("--tilt-azimuth-deg", type=float, default=None,
+                   help="compass azimuth the axis leans toward (default 90: east)")
+    p.add_argument("--spin-rpm", type=float, default=None, help="spin about the axis at touchdown (default 0)")
     p.add_argument("--mass-kg", type=float, default=None, help="descent-module mass (default: the model's)")
+    p.add_argument("--from-flight", action="store_true",
+                   help="fly the scenario in 6-DoF first and take its touchdown state (not with the state options)")
+    p.add_argument("--air", choices=["still", "site"], default=None,
+                   help="still air, or the scenario's winds at the site (default: still; site with --from-flight)")
     p.add_argument("--duration-s", type=float, default=12.0, help="flown time from the drop (default 12)")
     p.add_argument("--out", default=None, help="CSV of the motion from first contact")
     p.add_argument("--json", action="store_true", help="print every figure as JSON instead of the table")
@@ -209,11 +215,17 @@ def _cmd_touchdown(a):
         if not sep:
             raise InputError("<command line>", "--param", item, "NAME=VALUE, NAME a soil-law parameter")
         params[name.strip()] = _floats(value, f"--param {name.strip()}", 1)[0]
+    if a.from_flight:
+        for flag in ("speed_m_s", "drift_m_s", "tilt_deg", "tilt_azimuth_deg", "spin_rpm", "mass_kg"):
+            if getattr(a, flag) is not None:
+                raise InputError("<command line>", "--" + flag.replace("_", "-"), getattr(a, flag),
+                                 "not with --from-flight (the flight gives the touchdown state)")
     sc = load_scenario(a.scenario) if a.scenario else None
     res = touchdown(sc, surface=a.surface, params=params, speed_m_s=a.speed_m_s,
-                    drift_m_s=_floats(a.drift_m_s, "--drift-m-s", 2), tilt_deg=a.tilt_deg, spin_rpm=a.spin_rpm,
-                    mass_kg=a.mass_kg,
-                    duration_s=a.duration_s)
+                    drift_m_s=None if a.drift_m_s is None else _floats(a.drift_m_s, "--drift-m-s", 2),
+                    tilt_deg=a.tilt_deg, tilt_azimuth_deg=a.tilt_azimuth_deg, spin_rpm=a.spin_rpm,
+                    mass_kg=a.mass_kg, from_flight=a.from_flight,
+                    still_air=None if a.air is None else a.air == "still", duration_s=a.duration_s)
     if a.out:
         write_atomic(a.out, lambda p: res.motion_frame().to_csv(p, index=False, float_format="%.6g"))
     if a.json:

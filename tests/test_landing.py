@@ -14,7 +14,7 @@ from hsds_mj.flight6dof import callback as cb
 from hsds_mj.flight6dof.landing import landing_motion, pulse_metrics, tilt_deg
 from hsds_mj.flight6dof import touchdown as touchdown_module
 from hsds_mj.flight6dof.model import DM
-from hsds_mj.flight6dof.touchdown import TouchdownResult, touchdown
+from hsds_mj.flight6dof.touchdown import TouchdownResult, touchdown, touchdown_state
 from hsds_mj.flight6dof.truth import C_QPOS
 from hsds_mj.scenario import load_scenario
 from hsds_mj.surface import PRESET_NAMES, load_preset_ranges, reference_conditions
@@ -201,6 +201,26 @@ def test_default_landing_is_the_real_one(default_mission):
     table = TouchdownResult.of(default_mission).comparison().set_index("key")
     assert table.drop(index="slide_end_tilt_deg")["agrees"].all(), table
     assert 5.0 < table.loc["slide_end_tilt_deg", "simulated"] < 25.0
+
+
+def test_the_touchdown_tool_reflies_the_flown_landing(default_mission):
+    """touchdown_state reads the default flight's contact state (0.35 E / 0.60 S m/s, 4.36 m/s down, 0.33 deg,
+    2.9 rpm); the DM alone dropped in that state, in the site's winds, lands as the flight did: same
+    wobble count, slide within 2 cm, slide-end tilt within 0.5 deg, rest within 0.5 s, resting tilt within
+    0.2 deg. (The lean's azimuth matters: the pulse's righting moment and the spin turn the 0.33 deg into
+    a ~6 deg lean whose direction decides where the probe comes down on the rim; a lean toward the east
+    instead gives 3 wobbles and rest at 5.8 s.)"""
+    state = touchdown_state(default_mission)
+    assert state["drift_m_s"] == pytest.approx((0.35, -0.60), abs=0.01)
+    assert state["speed_m_s"] == pytest.approx(4.36, abs=0.01) and state["tilt_deg"] == pytest.approx(0.33, abs=0.01)
+    assert state["spin_rpm"] == pytest.approx(2.94, abs=0.01)
+    flown = TouchdownResult.of(default_mission).figures()
+    again = touchdown(default_mission.sc, **state, still_air=False).figures()
+    assert again["wobbles"] == flown["wobbles"]
+    assert again["slide_on_flat_m"] == pytest.approx(flown["slide_on_flat_m"], abs=0.02)
+    assert again["slide_end_tilt_deg"] == pytest.approx(flown["slide_end_tilt_deg"], abs=0.5)
+    assert again["time_to_rest_s"] == pytest.approx(flown["time_to_rest_s"], abs=0.5)
+    assert again["final_tilt_deg"] == pytest.approx(flown["final_tilt_deg"], abs=0.2)
 
 
 def test_default_mission_lands_on_the_soil_law(default_mission):

@@ -2,6 +2,7 @@
 engine, its figures beside the real landing's (FACTS §4, S7)."""
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -10,7 +11,9 @@ import pytest
 
 from hsds_mj import touchdown
 from hsds_mj.cli import main
-from hsds_mj.flight6dof.touchdown import REAL_LANDING
+from hsds_mj.flight6dof import Mission
+from hsds_mj.flight6dof.touchdown import REAL_LANDING, touchdown_state
+from hsds_mj.flight6dof.truth import C_QPOS
 
 
 @pytest.fixture(scope="module")
@@ -76,7 +79,33 @@ def test_cli_prints_the_comparison_and_writes_the_motion(tmp_path, capsys):
 
 @pytest.mark.parametrize("args, key", [(["--drift-m-s", "1"], "--drift-m-s"),
                                        (["--param", "unload_modulus_pa"], "--param"),
-                                       (["--param", "bogus=1"], "bogus")])
+                                       (["--param", "bogus=1"], "bogus"),
+                                       (["--from-flight", "--spin-rpm", "3"], "--spin-rpm")])
 def test_cli_bad_input_names_the_key(capsys, args, key):
     assert main(["touchdown", "--duration-s", "0.5"] + args) == 2
     assert key in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("azimuth", [0.0, 90.0, 225.0])
+def test_tilt_leans_the_axis_toward_its_azimuth(azimuth):
+    """At the first record the axis leans tilt_deg from the surface normal toward the compass azimuth (east = 90),
+    and touchdown_state reads the same lean back at first contact (4 ms later, before the pulse)."""
+    m = touchdown(tilt_deg=8.0, tilt_azimuth_deg=azimuth, duration_s=0.05).mission
+    w, x, y, z = np.array(m.rec)[0, C_QPOS + 3:C_QPOS + 7]
+    axis = np.array([1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)])
+    east, north, up = Mission.surface_axes(m.plane[1]).T
+    t, psi = math.radians(8.0), math.radians(azimuth)
+    assert [axis @ east, axis @ north, axis @ up] == pytest.approx(
+        [math.sin(t) * math.sin(psi), math.sin(t) * math.cos(psi), math.cos(t)], abs=1e-5)
+    state = touchdown_state(m)
+    assert state["tilt_deg"] == pytest.approx(8.0, abs=1e-3)
+    assert state["tilt_azimuth_deg"] == pytest.approx(azimuth, abs=1e-3)
+
+
+def test_cli_from_flight_reflies_the_scenario_landing_on_another_soil(capsys):
+    """--from-flight flies the scenario, then drops the DM in its contact state (site winds) onto the
+    changed surface: on gravel the same touchdown digs less than on the scenario's damp sand."""
+    assert main(["touchdown", "--from-flight", "--surface", "gravel", "--duration-s", "1", "--json"]) == 0
+    figures = json.loads(capsys.readouterr().out)
+    assert 0.0 < figures["max_penetration_m"] < 0.08
+    assert figures["peak_decel_m_s2"] > 20.0 * 9.80665

@@ -296,16 +296,18 @@ class Mission:
         self.t0 = -math.inf
 
     def place_train(self, altitude_m: float, speed_m_s: float, tilt_deg: float = 0.0, spin_rpm: float = 0.0,
-                    drift_m_s: tuple = (0.0, 0.0)):
+                    drift_m_s: tuple = (0.0, 0.0), tilt_azimuth_deg: float = 90.0):
         """DM at ``altitude_m`` above the anchor, falling at ``speed_m_s`` and drifting at ``drift_m_s``
-        (east, north), its axis tilted by ``tilt_deg`` about world y, the deployed canopy of the phase
-        straight above it on its taut line."""
+        (east, north), its axis leaning ``tilt_deg`` from the vertical toward the compass azimuth
+        ``tilt_azimuth_deg`` (from north through east; 90: east), the deployed canopy of the phase straight
+        above it on its taut line."""
         o = self.o / np.linalg.norm(self.o) * (R_TITAN_M + self.env.terrain_height_m + altitude_m)
         self._anchor(o)
         rot = np.eye(3)[:, [2, 0, 1]]       # DM x up, y east, z north
-        a = math.radians(tilt_deg)
-        ry = np.array([[math.cos(a), 0, math.sin(a)], [0, 1, 0], [-math.sin(a), 0, math.cos(a)]])
-        rot = ry @ rot
+        a, psi = math.radians(tilt_deg), math.radians(tilt_azimuth_deg)
+        k = np.array([-math.cos(psi), math.sin(psi), 0.0])      # up x lean direction: turns up toward it
+        kx = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+        rot = (np.eye(3) + math.sin(a) * kx + (1.0 - math.cos(a)) * kx @ kx) @ rot
         v = np.array([drift_m_s[0], drift_m_s[1], -speed_m_s])
         self.set_train(np.zeros(3), v, rot, np.array([spin_rpm * math.pi / 30.0, 0.0, 0.0]))
         canopy = MAIN if self.phase < STABILISER else STAB

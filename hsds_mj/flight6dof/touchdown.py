@@ -10,6 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from ..errors import InputError
 from ..scenario import load_scenario, scenario_with
 from ..scenario.schema import Scenario
 from ..surface import reference_conditions
@@ -89,23 +90,55 @@ class TouchdownResult:
             "rate_rad_s": np.linalg.norm(qvel[:, 3:6], axis=1)})
 
 
+def touchdown_state(m: Mission) -> dict:
+    """The DM's state at the first contact of a flown mission, as ``touchdown`` keywords: ``drift_m_s``
+    (east, north) and ``speed_m_s`` (down) [m/s] in the surface axes, ``tilt_deg`` and ``tilt_azimuth_deg``
+    (the axis' lean and its compass azimuth) [deg], ``spin_rpm`` about the axis, ``mass_kg``. From the last
+    record before the contact, or the first one if none is (records are ~1 ms apart there)."""
+    rec = np.array(m.rec)
+    i = max(int(np.searchsorted(rec[:, C_T], m.times["impact"])) - 1, 0)
+    q, v = rec[i, C_QPOS:C_QPOS + 7], rec[i, C_QVEL:C_QVEL + 6]
+    e, north, n = Mission.surface_axes(m.plane[1]).T
+    w, x, y, z = q[3:7]
+    axis = np.array([1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)])
+    lean = axis - np.dot(axis, n) * n
+    return {"drift_m_s": (float(v[0:3] @ e), float(v[0:3] @ north)), "speed_m_s": float(-v[0:3] @ n),
+            "tilt_deg": float(tilt_deg(q[None, :], n)[0]),
+            "tilt_azimuth_deg": float(math.degrees(math.atan2(lean @ e, lean @ north)) % 360.0),
+            "spin_rpm": float(v[3] * 30.0 / math.pi), "mass_kg": float(m.fm.physical_mass(DM))}
+
+
 def touchdown(scenario: Scenario | None = None, *, surface: str | None = None, params: dict | None = None,
-              speed_m_s: float | None = None, drift_m_s: tuple = (0.0, 0.0), tilt_deg: float = 0.0,
-              spin_rpm: float = 0.0, mass_kg: float | None = None, duration_s: float = 12.0, aero: bool = True,
-              timesteps: Timesteps = Timesteps()) -> TouchdownResult:
+              speed_m_s: float | None = None, drift_m_s: tuple | None = None, tilt_deg: float | None = None,
+              tilt_azimuth_deg: float | None = None, spin_rpm: float | None = None, mass_kg: float | None = None,
+              from_flight: bool = False, still_air: bool | None = None, duration_s: float = 12.0,
+              aero: bool = True, timesteps: Timesteps = Timesteps()) -> TouchdownResult:
     """Drop the DM alone onto a surface and fly the contact phase for ``duration_s`` [s].
 
     ``scenario`` (default: the packaged one) gives the body, the site and the surface; ``surface`` (a preset
     name) and ``params`` (soil-law overrides, merged over the scenario's [surface.params]) change the last.
-    The air is still (winds off): ``drift_m_s`` = (east, north) is the horizontal velocity at touchdown,
-    ``speed_m_s`` the downward speed (default: the presets' reference speed), ``tilt_deg`` the axis tilt
-    about the north axis, ``spin_rpm`` the spin about the axis (the default flight lands at ~3 rpm),
-    ``mass_kg`` the DM mass (inertia scaled with it). ``aero=False`` drops the DM's
-    aerodynamic forces. The foredome apex starts CLEARANCE_M above the surface.
+    The touchdown state: ``drift_m_s`` = (east, north) the horizontal velocity (default 0, 0), ``speed_m_s``
+    the downward speed (default: the presets' reference speed), ``tilt_deg`` the axis tilt (default 0)
+    toward the compass azimuth ``tilt_azimuth_deg`` (default 90: east), ``spin_rpm`` the spin about the axis
+    (default 0; the default flight lands at ~3 rpm), ``mass_kg`` the DM mass (default the model's; inertia
+    scaled with it). ``from_flight=True`` instead flies the scenario in 6-DoF (its own surface) and takes
+    its state at first contact (``touchdown_state``): the flown landing re-flown on the changed surface.
+    ``still_air`` (default: True, False with ``from_flight``) turns the scenario's winds off.
+    ``aero=False`` drops the DM's aerodynamic forces. The foredome apex starts CLEARANCE_M above the surface.
     """
     sc = scenario if scenario is not None else load_scenario()
+    state = {"speed_m_s": speed_m_s, "drift_m_s": drift_m_s, "tilt_deg": tilt_deg,
+             "tilt_azimuth_deg": tilt_azimuth_deg, "spin_rpm": spin_rpm, "mass_kg": mass_kg}
+    if from_flight:
+        for key, value in state.items():
+            if value is not None:
+                raise InputError("<touchdown>", key, value, "not given with from_flight (the flight gives it)")
+        flown = Mission(sc, None, timesteps=timesteps)
+        flown.run()
+        state = touchdown_state(flown)
+    still_air = not from_flight if still_air is None else still_air
     overrides = {"winds.model": "none", "winds.meridional_m_s": 0.0, "winds.surface_meridional_m_s": 0.0,
-                 "winds.turbulence": False}
+                 "winds.turbulence": False} if still_air else {}
     if surface is not None:
         overrides["surface.preset"] = surface
     if params:
@@ -115,16 +148,18 @@ def touchdown(scenario: Scenario | None = None, *, surface: str | None = None, p
     m.configure(STABILISER, START_S)
     m.fm.release_line(2)
     m.park(STAB)
-    if mass_kg is not None:
+    if state["mass_kg"] is not None:
         body = m.fm.body_id["dm"]
-        m.fm.set_mass(DM, mass_kg, 0.0, m.m.body_inertia[body] * mass_kg / m.fm.physical_mass(DM))
+        m.fm.set_mass(DM, state["mass_kg"], 0.0, m.m.body_inertia[body] * state["mass_kg"] / m.fm.physical_mass(DM))
         m.fm.commit()
     if not aero:
         m.fm.table[m.fm.body(DM) + cb.B_AERO_ON] = 0.0
     apex_below_com = m.fm.soil.nose_radius_m - m.fm.dome_center_x
-    speed = reference_conditions()[1] if speed_m_s is None else speed_m_s
-    m.place_train(apex_below_com + CLEARANCE_M, speed, tilt_deg=tilt_deg, spin_rpm=spin_rpm,
-                  drift_m_s=tuple(drift_m_s))
+    given = {k: v for k, v in state.items() if v is not None}
+    m.place_train(apex_below_com + CLEARANCE_M, given.get("speed_m_s", reference_conditions()[1]),
+                  tilt_deg=given.get("tilt_deg", 0.0), spin_rpm=given.get("spin_rpm", 0.0),
+                  drift_m_s=tuple(given.get("drift_m_s", (0.0, 0.0))),
+                  tilt_azimuth_deg=given.get("tilt_azimuth_deg", 90.0))
     m.place_ground()
     m.begin_drop()
     m.run_until(START_S + duration_s)

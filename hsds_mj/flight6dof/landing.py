@@ -32,7 +32,7 @@ def pulse_metrics(m: Mission) -> dict:
 
 def tilt_deg(qpos_dm: np.ndarray, normal: np.ndarray) -> np.ndarray:
     """Angle between the probe axis (+x) and the surface normal [deg], per row of (w, x, y, z) quaternions."""
-    return np.degrees(np.arccos(np.clip(_axis(qpos_dm) @ normal, -1.0, 1.0)))
+    return np.degrees(np.arccos(np.clip(dm_axis(qpos_dm) @ normal, -1.0, 1.0)))
 
 
 def landing_motion(m: Mission, rest_speed_m_s: float = 0.01, rest_rate_rad_s: float = 0.01,
@@ -56,7 +56,7 @@ def landing_motion(m: Mission, rest_speed_m_s: float = 0.01, rest_rate_rad_s: fl
     qpos = rec[:, C_QPOS:C_QPOS + 7]
     qvel = rec[:, C_QVEL:C_QVEL + 6]
     after = t >= 0.0
-    low = m.fm.lowest_point(qpos[:, 0:3], _axis(qpos), n)
+    low = m.fm.lowest_point(qpos[:, 0:3], dm_axis(qpos), n)
     height = (low - p0) @ n
     horiz = low - np.outer(height, n)
     com = qpos[:, 0:3] - np.outer((qpos[:, 0:3] - p0) @ n, n)
@@ -95,6 +95,7 @@ def landing_motion(m: Mission, rest_speed_m_s: float = 0.01, rest_rate_rad_s: fl
     return out
 
 
-def _axis(qpos):
+def dm_axis(qpos):
+    """The DM's symmetry axis (+x, world) per row of (x, y, z, w, qx, qy, qz) free-joint positions."""
     w, x, y, z = qpos[:, 3], qpos[:, 4], qpos[:, 5], qpos[:, 6]
     return np.stack([1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)], 1)

@@ -15,7 +15,7 @@ from ..scenario import load_scenario, scenario_with
 from ..scenario.schema import Scenario
 from ..surface import reference_conditions
 from . import callback as cb
-from .landing import landing_motion, pulse_metrics, tilt_deg
+from .landing import dm_axis, landing_motion, pulse_metrics, tilt_deg
 from .mission import STABILISER, Mission, Timesteps
 from .model import DM, STAB
 from .truth import C_QPOS, C_QVEL, C_T
@@ -99,8 +99,7 @@ def touchdown_state(m: Mission) -> dict:
     i = max(int(np.searchsorted(rec[:, C_T], m.times["impact"])) - 1, 0)
     q, v = rec[i, C_QPOS:C_QPOS + 7], rec[i, C_QVEL:C_QVEL + 6]
     e, north, n = Mission.surface_axes(m.plane[1]).T
-    w, x, y, z = q[3:7]
-    axis = np.array([1 - 2 * (y * y + z * z), 2 * (x * y + w * z), 2 * (x * z - w * y)])
+    axis = dm_axis(q[None, :])[0]
     lean = axis - np.dot(axis, n) * n
     return {"drift_m_s": (float(v[0:3] @ e), float(v[0:3] @ north)), "speed_m_s": float(-v[0:3] @ n),
             "tilt_deg": float(tilt_deg(q[None, :], n)[0]),
@@ -136,6 +135,9 @@ def touchdown(scenario: Scenario | None = None, *, surface: str | None = None, p
         flown = Mission(sc, None, timesteps=timesteps)
         flown.run()
         state = touchdown_state(flown)
+    defaults = {"speed_m_s": reference_conditions()[1], "drift_m_s": (0.0, 0.0), "tilt_deg": 0.0,
+                "tilt_azimuth_deg": 90.0, "spin_rpm": 0.0, "mass_kg": None}
+    state = {k: defaults[k] if v is None else v for k, v in state.items()}
     still_air = not from_flight if still_air is None else still_air
     overrides = {"winds.model": "none", "winds.meridional_m_s": 0.0, "winds.surface_meridional_m_s": 0.0,
                  "winds.turbulence": False} if still_air else {}
@@ -148,18 +150,16 @@ def touchdown(scenario: Scenario | None = None, *, surface: str | None = None, p
     m.configure(STABILISER, START_S)
     m.fm.release_line(2)
     m.park(STAB)
-    if state["mass_kg"] is not None:
-        body = m.fm.body_id["dm"]
-        m.fm.set_mass(DM, state["mass_kg"], 0.0, m.m.body_inertia[body] * state["mass_kg"] / m.fm.physical_mass(DM))
+    mass = state["mass_kg"]
+    if mass is not None:
+        m.fm.set_mass(DM, mass, 0.0, m.m.body_inertia[m.fm.body_id["dm"]] * mass / m.fm.physical_mass(DM))
         m.fm.commit()
     if not aero:
         m.fm.table[m.fm.body(DM) + cb.B_AERO_ON] = 0.0
     apex_below_com = m.fm.soil.nose_radius_m - m.fm.dome_center_x
-    given = {k: v for k, v in state.items() if v is not None}
-    m.place_train(apex_below_com + CLEARANCE_M, given.get("speed_m_s", reference_conditions()[1]),
-                  tilt_deg=given.get("tilt_deg", 0.0), spin_rpm=given.get("spin_rpm", 0.0),
-                  drift_m_s=tuple(given.get("drift_m_s", (0.0, 0.0))),
-                  tilt_azimuth_deg=given.get("tilt_azimuth_deg", 90.0))
+    m.place_train(apex_below_com + CLEARANCE_M, state["speed_m_s"], tilt_deg=state["tilt_deg"],
+                  spin_rpm=state["spin_rpm"], drift_m_s=tuple(state["drift_m_s"]),
+                  tilt_azimuth_deg=state["tilt_azimuth_deg"])
     m.place_ground()
     m.begin_drop()
     m.run_until(START_S + duration_s)

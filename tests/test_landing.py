@@ -114,6 +114,7 @@ def test_foredome_hull_is_the_cap_cut_at_its_edge(tilt):
     expected = edge_low if past_edge else sphere_low
     assert clearance == pytest.approx(expected, abs=1e-4)
     assert fm.lowest_point(m.d.qpos[0:3], axis, np.array([0.0, 0.0, 1.0]))[0][2] == pytest.approx(expected, abs=1e-9)
+    assert fm.clearance(0.6, math.cos(th)) == pytest.approx(expected, abs=1e-9)
 
 
 def test_a_buried_cap_leaves_a_hole_of_the_dm_radius():

@@ -663,7 +663,7 @@ class Mission:
         if not self.ground_set:
             return math.inf
         p0, n = self.plane
-        return float(np.dot(self.fm.lowest_point(self.d.qpos[0:3], self.rot(DM)[:, 0], n)[0] - p0, n))
+        return self.fm.clearance(float(np.dot(self.d.qpos[0:3] - p0, n)), float(np.dot(self.rot(DM)[:, 0], n)))
 
     def contact_force(self):
         """(normal, tangential) MuJoCo contact force of the surface (ground, crater rim) on the DM [N]."""

@@ -146,7 +146,8 @@ class FlightModel:
         cap_h = soil.nose_radius_m - math.sqrt(soil.nose_radius_m ** 2 - soil.body_radius_m ** 2)
         spec.add_mesh(name="dm_foredome_hull",
                       uservert=foredome_hull(soil.nose_radius_m, soil.body_radius_m, apex_x).ravel().tolist())
-        dome.type, dome.meshname, dome.pos, dome.size = mujoco.mjtGeom.mjGEOM_MESH, "dm_foredome_hull", [0, 0, 0], [0, 0, 0]
+        dome.type, dome.meshname = mujoco.mjtGeom.mjGEOM_MESH, "dm_foredome_hull"
+        dome.pos, dome.size = [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]
         spec.delete(spec.geom("dm_foredome_edge"))
         visual = spec.geom("dm_foredome_visual")
         visual.size[0:3], visual.pos[0] = (cap_h, soil.body_radius_m, soil.body_radius_m), apex_x + cap_h
@@ -196,6 +197,9 @@ class FlightModel:
         self.rim_geom = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"rim{k}") for k in range(N_RIM)]
         self.surface_geoms = {self.ground_geom, *self.rim_geom}
         self.dome_center_x = float(apex_x + soil.nose_radius_m)   # the cap sphere's centre on the DM axis
+        # the cap's edge ring: its centre on the DM axis, and the cosine of the tilt at which it takes over
+        self.edge_x = self.dome_center_x - math.sqrt(soil.nose_radius_m ** 2 - soil.body_radius_m ** 2)
+        self.cos_edge_tilt = (self.dome_center_x - self.edge_x) / soil.nose_radius_m
         self.table = m.numeric_data  # a view: writes reach the callback
         self.stowed_pos = {n: m.body_pos[self.body_id[n]].copy() for n in BODIES}
         self.deployed_inertia = {
@@ -213,14 +217,20 @@ class FlightModel:
         """The foredome hull's lowest point along -``normal`` [m, world], per row of the DM's CoM position and
         axis (+x, world): the cap sphere's lowest point up to the tilt asin(r / R), beyond it the edge ring's."""
         com, axis = np.atleast_2d(com), np.atleast_2d(axis)
-        r_nose, r = self.soil.nose_radius_m, self.soil.body_radius_m
         cos_a = axis @ normal
-        on_cap = cos_a >= math.sqrt(r_nose * r_nose - r * r) / r_nose
-        cap = com + axis * self.dome_center_x - r_nose * normal
+        cap = com + axis * self.dome_center_x - self.soil.nose_radius_m * normal
         across = normal - cos_a[:, None] * axis
         across /= np.maximum(np.linalg.norm(across, axis=1), 1e-12)[:, None]
-        edge = com + axis * (self.dome_center_x - math.sqrt(r_nose * r_nose - r * r)) - r * across
-        return np.where(on_cap[:, None], cap, edge)
+        edge = com + axis * self.edge_x - self.soil.body_radius_m * across
+        return np.where((cos_a >= self.cos_edge_tilt)[:, None], cap, edge)
+
+    def clearance(self, com_height_m: float, cos_tilt: float) -> float:
+        """Height of the hull's lowest point [m] above a plane, from the CoM's height above it and the cosine
+        of the axis' tilt from its normal: the scalar form of ``lowest_point`` (for the per-chunk checks)."""
+        if cos_tilt >= self.cos_edge_tilt:
+            return com_height_m + self.dome_center_x * cos_tilt - self.soil.nose_radius_m
+        sin_tilt = math.sqrt(max(1.0 - cos_tilt * cos_tilt, 0.0))
+        return com_height_m + self.edge_x * cos_tilt - self.soil.body_radius_m * sin_tilt
 
     # --- numeric table ------------------------------------------------------------------------
     def _table_layout(self) -> int:

@@ -671,8 +671,8 @@ class Mission:
         f6 = np.empty(6)
         for k in range(self.d.ncon):
             c = self.d.contact[k]
-            if (c.geom1 in self.fm.dm_contact_geoms or c.geom2 in self.fm.dm_contact_geoms) and \
-                    (c.geom1 in self.fm.surface_geoms or c.geom2 in self.fm.surface_geoms):
+            if self.fm.dm_contact_geom in (c.geom1, c.geom2) and (c.geom1 in self.fm.surface_geoms
+                                                                 or c.geom2 in self.fm.surface_geoms):
                 mujoco.mj_contactForce(self.m, self.d, k, f6)
                 fn += f6[0]
                 ft += math.hypot(f6[1], f6[2])

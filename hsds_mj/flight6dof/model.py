@@ -143,7 +143,8 @@ class FlightModel:
         soil = self.soil
         dome = spec.geom("dm_foredome")
         apex_x = dome.pos[0] - dome.size[0]
-        cap_h = soil.nose_radius_m - math.sqrt(soil.nose_radius_m ** 2 - soil.body_radius_m ** 2)
+        edge_depth = math.sqrt(soil.nose_radius_m ** 2 - soil.body_radius_m ** 2)   # sphere centre to the edge
+        cap_h = soil.nose_radius_m - edge_depth
         spec.add_mesh(name="dm_foredome_hull",
                       uservert=foredome_hull(soil.nose_radius_m, soil.body_radius_m, apex_x).ravel().tolist())
         dome.type, dome.meshname = mujoco.mjtGeom.mjGEOM_MESH, "dm_foredome_hull"
@@ -190,7 +191,6 @@ class FlightModel:
                         SENSOR_SITES + ("dm_riser", "foredome_apex", "cover_bridle", "pilot_c", "main_c", "stab_c")}
         self.ground_mocap = int(m.body_mocapid[self.body_id["ground"]])
         self.dm_contact_geom = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "dm_foredome")
-        self.dm_contact_geoms = {self.dm_contact_geom}
         self.ground_geom = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "ground")
         self.rim_mocap = [int(m.body_mocapid[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"rim{k}")])
                           for k in range(N_RIM)]
@@ -198,8 +198,8 @@ class FlightModel:
         self.surface_geoms = {self.ground_geom, *self.rim_geom}
         self.dome_center_x = float(apex_x + soil.nose_radius_m)   # the cap sphere's centre on the DM axis
         # the cap's edge ring: its centre on the DM axis, and the cosine of the tilt at which it takes over
-        self.edge_x = self.dome_center_x - math.sqrt(soil.nose_radius_m ** 2 - soil.body_radius_m ** 2)
-        self.cos_edge_tilt = (self.dome_center_x - self.edge_x) / soil.nose_radius_m
+        self.edge_x = self.dome_center_x - edge_depth
+        self.cos_edge_tilt = edge_depth / soil.nose_radius_m
         self.table = m.numeric_data  # a view: writes reach the callback
         self.stowed_pos = {n: m.body_pos[self.body_id[n]].copy() for n in BODIES}
         self.deployed_inertia = {

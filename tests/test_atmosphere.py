@@ -11,11 +11,15 @@ from hsds_mj.environment.atmosphere.perturbations import GW_FLOOR_M, GW_TAPER_M
 PERTURBED = dict(perturbation_sigma=0.02, gravity_wave_amplitude_k=1.0, density_scale=1.2)
 
 
-def _balance_error(p, rho, z):
-    """max |(dP/dz) / (-rho g) - 1| by centred differences."""
+def _balance_residual(p, rho, z):
+    """(dP/dz) / (-rho g) - 1 by centred differences."""
     dpdz = (p[2:] - p[:-2]) / (z[2:] - z[:-2])
-    g = GM_TITAN_M3_S2 / (R_TITAN_M + z[1:-1]) ** 2
-    return np.max(np.abs(dpdz / (-rho[1:-1] * g) - 1.0))
+    return dpdz / (-rho[1:-1] * GM_TITAN_M3_S2 / (R_TITAN_M + z[1:-1]) ** 2) - 1.0
+
+
+def _balance_error(p, rho, z):
+    """max |(dP/dz) / (-rho g) - 1|."""
+    return np.max(np.abs(_balance_residual(p, rho, z)))
 
 
 # --- gas properties (ENV §4, §7) ---------------------------------------------------------------------
@@ -73,7 +77,9 @@ def test_grid_and_hydrostatic_balance(model):
     assert isinstance(t, AtmosphereTable) and t.name == model
     assert t.altitude_m[0] == 0.0 and t.altitude_m[-1] == 1600e3
     np.testing.assert_allclose(np.diff(t.altitude_m), 100.0)
-    sel = t.altitude_m <= 1000e3
+    # hasi2005 flies the measured entry table above 146.5 km, which is not in balance with our g
+    top = 146.5e3 if model == "hasi2005" else 1000e3
+    sel = t.altitude_m <= top
     assert _balance_error(t.pressure_pa[sel], t.density_kg_m3[sel], t.altitude_m[sel]) < 0.01
     assert np.all(np.diff(t.pressure_pa) < 0) and np.all(np.isfinite(t.mean_free_path_m))
 
@@ -81,12 +87,17 @@ def test_grid_and_hydrostatic_balance(model):
 @pytest.mark.parametrize("model", ["hasi2005", "yelle1997-rec"])
 def test_perturbed_model_stays_in_balance(model):
     t = load_atmosphere(model, rng=np.random.default_rng(3), **PERTURBED)
-    sel = t.altitude_m <= 1000e3
-    assert _balance_error(t.pressure_pa[sel], t.density_kg_m3[sel], t.altitude_m[sel]) < 0.01
-    # the check itself bites: the perturbed T with the unperturbed pressure is out of balance
     base = load_atmosphere(model)
+    sel = t.altitude_m <= 1000e3
+    # the perturbation's own pressure response is hydrostatic: the balance residual is the base model's
+    # (zero for a balanced model; hasi2005's measured entry table keeps its own, scaled by T'/T)
+    residual = [_balance_residual(m.pressure_pa[sel], m.density_kg_m3[sel], m.altitude_m[sel]) for m in (t, base)]
+    assert np.max(np.abs(residual[0] - residual[1])) < 0.01
+    assert np.max(np.abs(t.temperature_k[sel] / base.temperature_k[sel] - 1.0)) > 0.01
+    # the check itself bites: the perturbed T with the unperturbed pressure is out of balance
     rho_wrong = gas.density(t.temperature_k, base.pressure_pa, t.x_ch4, t.x_ar)
-    assert _balance_error(base.pressure_pa[sel], rho_wrong[sel], t.altitude_m[sel]) > 0.01
+    low = t.altitude_m <= 140e3
+    assert _balance_error(base.pressure_pa[low], rho_wrong[low], t.altitude_m[low]) > 0.01
 
 
 def test_hasi_tabulated_pressures_fail_the_balance_check():
@@ -96,6 +107,32 @@ def test_hasi_tabulated_pressures_fail_the_balance_check():
 
 
 # --- hasi2005: fidelity to its sources ---------------------------------------------------------------
+
+def test_hasi_entry_density_is_the_measured_one():
+    # the entry table was derived from the drag density; its P M / (R T) is what the accelerometers saw
+    t = load_atmosphere("hasi2005")
+    _, entry, _ = hasi_mod.source_profiles()
+    sel = (entry["altitude_m"] >= 158e3) & (entry["altitude_m"] <= 1000e3)
+    st = t.at(entry["altitude_m"][sel])
+    rho_tab = entry["pressure_pa"][sel] * st.molar_mass_kg_mol / (R_GAS_J_MOL_K * entry["temperature_k"][sel])
+    np.testing.assert_allclose(st.density_kg_m3, rho_tab, rtol=0.01)
+
+
+def test_hasi_entry_table_hydrostatic_inconsistency_is_the_documented_figure():
+    # its d ln P / dz implies an M g about 1.4 % above ours (the product's own M and g): kept, not hidden
+    _, entry, _ = hasi_mod.source_profiles()
+    z, sel = entry["altitude_m"], (entry["altitude_m"] >= 160e3) & (entry["altitude_m"] <= 1000e3)
+    implied = -np.gradient(np.log(entry["pressure_pa"]), z) * R_GAS_J_MOL_K * entry["temperature_k"]
+    ours = load_atmosphere("hasi2005").at(z).molar_mass_kg_mol * gas.gravity(z)
+    ratio = (implied / ours)[sel].mean()
+    assert ratio == pytest.approx(hasi_mod.ENTRY_IMPLIED_MG_RATIO, abs=0.002)
+    assert ratio > 1.01
+    # and the junction with the hydrostatic descent column: the tables disagree by GAP_MISMATCH in ln P
+    t = load_atmosphere("hasi2005")
+    p_hyd = gas.hydrostatic_pressure(t.altitude_m, t.temperature_k, t.x_ch4, t.x_ar, t.pressure_pa[0])
+    i = np.searchsorted(t.altitude_m, 158e3)
+    assert np.log(p_hyd[i] / entry["pressure_pa"][0]) == pytest.approx(hasi_mod.GAP_MISMATCH, abs=0.001)
+
 
 def test_hasi_reproduces_source_points():
     t = load_atmosphere("hasi2005")
@@ -123,12 +160,20 @@ def test_hasi_reproduces_source_points():
 def test_hasi_pressure_departure_from_tabulated():
     t = load_atmosphere("hasi2005")
     descent, entry, _ = hasi_mod.source_profiles()
-    dep_d = np.abs(np.log(t.at(descent["altitude_m"]).pressure_pa / descent["pressure_pa"]))
-    dep_e = np.abs(np.log(t.at(entry["altitude_m"]).pressure_pa / entry["pressure_pa"]))
+    p = t.at(descent["altitude_m"]).pressure_pa
+    dep_d = np.abs(np.log(p / descent["pressure_pa"]))
     assert dep_d.max() <= hasi_mod.DESCENT_DEPARTURE
-    assert dep_e.max() <= hasi_mod.ENTRY_DEPARTURE
-    # the documented bounds are tight (within a factor 1.25 of what is measured)
-    assert dep_d.max() > hasi_mod.DESCENT_DEPARTURE / 1.25 and dep_e.max() > hasi_mod.ENTRY_DEPARTURE / 1.25
+    # the documented bound is tight (within a factor 1.25 of what is measured)
+    assert dep_d.max() > hasi_mod.DESCENT_DEPARTURE / 1.25
+    # against the PPI's stated 1-sigma, 1 % of the full scale of the range holding P (SEED Table 3, 4-16 hPa;
+    # full scales 400/800/1600 hPa in sensors/hasi_ppi.toml): measured at most 1.22 sigma (4.9 hPa at
+    # 23.75 km, just inside the 400 hPa range), 6.2 hPa at most anywhere (14 km)
+    full_scale = np.select([descent["pressure_pa"] <= 400e2, descent["pressure_pa"] <= 800e2], [400e2, 800e2], 1600e2)
+    n_sigma = np.abs(p - descent["pressure_pa"]) / (0.01 * full_scale)
+    assert 1.0 < n_sigma.max() <= 1.25
+    assert np.abs(p - descent["pressure_pa"]).max() <= 16e2
+    # the entry levels are the table's own pressures
+    np.testing.assert_allclose(t.at(entry["altitude_m"]).pressure_pa, entry["pressure_pa"], rtol=1e-9)
     # surface density within 1 % of the product (which uses the GCMS M and the real-gas law)
     assert t.density_kg_m3[0] == pytest.approx(descent["density_kg_m3"][0], rel=0.01)
     # surface sound speed: 4.9 % CH4 at 93.50 K, ENV §7's 194.76 m/s at 93.65 K scaled by sqrt(T)

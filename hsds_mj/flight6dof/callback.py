@@ -20,6 +20,7 @@ from numba import types
 from numba.extending import intrinsic
 
 from ..constants import GM_TITAN_M3_S2, J2_TITAN, J3_TITAN, R_TITAN_M
+from ..physics.canopy import canopy_drag_area_m2, inflation_fraction, wake_factor
 from ..surface.soil import BODY_RADIUS, DENSITY, DRAG_COEFFICIENT, KIND, NOSE_RADIUS, contact_area, soil_force, \
     soil_state, tip_force
 from ..surface.soil import N_PARAMS as N_SOIL
@@ -65,7 +66,9 @@ H_PLANE = 50         # undisturbed surface: a point (3) and the upward unit norm
 H_DOME_CX = 56       # foredome sphere centre on the DM axis [m, DM x]; radius = the soil array's R
 H_TIP = 57           # SSP penetrometer tip in DM axes [m] (3)
 H_TIP_AREA = 60      # tip cross-section [m^2]
-H_SOIL = 61          # the soil array of SoilParams.to_array (soil.N_PARAMS slots)
+H_WAKE_SPREAD = 61  # far-wake half-width coefficient of the canopies (physics/canopy.py)
+H_OSCILLATION = 62  # RMS canopy swing [rad]
+H_SOIL = 63          # the soil array of SoilParams.to_array (soil.N_PARAMS slots)
 N_HEADER = H_SOIL + N_SOIL
 
 N_BODY = 6
@@ -82,7 +85,8 @@ B_T_DEPLOY = 8       # deployment time [s after the interface]
 B_T_INFL = 9         # inflation time [s]
 B_OPEN = 10          # opening-load factor
 B_ANG_DAMP = 11      # angular damping [N m s]
-B_STRIDE = 12
+B_LINE = 12          # canopy line length, the trailing distance behind the DM [m]
+B_STRIDE = 13
 
 # tendon block: body a, site a (3, body axes), body b, site b (3), k [N/m], c [N s/m], L [m], active
 T_STRIDE = 12
@@ -177,16 +181,6 @@ def _quat_to_mat(q0, q1, q2, q3, r):
 
 
 @numba.njit(cache=True)
-def inflation(t, t_infl, opening, area_exp, width):
-    """Drag area over its steady value ``t`` s after deployment (the AeroDatabase law)."""
-    if t <= 0.0:
-        return 0.0
-    g = min(t / t_infl, 1.0) ** area_exp
-    x = (t - t_infl) / width
-    return g + (opening - 1.0) * math.exp(-x * x)
-
-
-@numba.njit(cache=True)
 def passive(tb, time, qpos, qvel, qfrc, ud):
     """Add every body's gravity, inertial and aerodynamic force to ``qfrc`` (see the module docstring)."""
     om = tb[H_OMEGA]
@@ -197,6 +191,7 @@ def passive(tb, time, qpos, qvel, qfrc, ud):
     wz0, wdz, wn, woff = tb[H_WIND], tb[H_WIND + 1], int(tb[H_WIND + 2]), int(tb[H_WIND + 3])
     r = np.empty(9)
     boff = int(tb[H_BODY_OFF])
+    fore_cda = 0.0       # drag area of the DM (the composite while welded): the canopies fly in its wake
     for i in range(N_BODY):
         b = boff + i * B_STRIDE
         if tb[b + B_ACTIVE] == 0.0:
@@ -289,6 +284,7 @@ def passive(tb, time, qpos, qvel, qfrc, ud):
                     ca = (ca_c + br * (ca_f - ca_c)) * tb[H_AERO_SCALE]
                     cn = cn_c + br * (cn_f - cn_c)
                     qs = qdyn * tb[H_ENTRY_AREA]
+                    fore_cda = (ca * math.cos(aoa) + cn * math.sin(aoa)) * tb[H_ENTRY_AREA]
                     dref = tb[H_ENTRY_LENGTH]
                     fb0, fb1, fb2 = ca * qs, -cn * qs * el1, -cn * qs * el2
                     cm = -tb[H_STATIC_MARGIN] * cn
@@ -301,6 +297,7 @@ def passive(tb, time, qpos, qvel, qfrc, ud):
                     mb1 += sl2 * fb0 - sl0 * fb2
                     mb2 += sl0 * fb1 - sl1 * fb0
                 else:
+                    fore_cda = tb[H_DM_CDA]
                     kd = -qdyn * tb[H_DM_CDA] / vel if vel > 0.0 else 0.0
                     fb0, fb1, fb2 = kd * vb0, kd * vb1, kd * vb2
                     if tb[H_VANE_ON] != 0.0 and vel > 0.0:
@@ -321,10 +318,12 @@ def passive(tb, time, qpos, qvel, qfrc, ud):
                 if kind == 1.0:
                     cda = tb[b + B_CDA]
                 else:
-                    fr_i = inflation(time - tb[b + B_T_DEPLOY], tb[b + B_T_INFL], tb[b + B_OPEN],
-                                     tb[H_AREA_EXP], tb[H_OVERSHOOT_W])
-                    cda = tb[b + B_CD0] * tb[b + B_AREA] * fr_i * _interp(
-                        tb, int(tb[H_CMACH + 1]), int(tb[H_CMACH]), vel / a_snd, 1)
+                    fr_i = inflation_fraction(time - tb[b + B_T_DEPLOY], tb[b + B_T_INFL], tb[b + B_OPEN],
+                                              tb[H_AREA_EXP], tb[H_OVERSHOOT_W])
+                    cda = canopy_drag_area_m2(
+                        tb[b + B_CD0], tb[b + B_AREA], fr_i,
+                        _interp(tb, int(tb[H_CMACH + 1]), int(tb[H_CMACH]), vel / a_snd, 1),
+                        wake_factor(fore_cda, tb[b + B_LINE], tb[b + B_AREA], tb[H_WAKE_SPREAD]), tb[H_OSCILLATION])
                     ud[U_DRAG + i - 3] = 0.5 * rho * vel * vel * cda
                     ud[U_INFL + i - 3] = fr_i
                 kd = -0.5 * rho * vel * cda

@@ -55,9 +55,6 @@ class Params:
     shield_axial_factor: float = 0.45           # I_axial = f m R^2 (FACTS §9 method: thin cone shell, f=0.5)
     shield_transverse_kg_m2: float = 43.0       # about its own CoM, at 90.737 kg; keeps I_spin/I_t ~1.3
     cover_inertia_kg_m2: tuple = (10.5, 8.0, 8.0)  # at 21.023 kg
-    pilot_line_m: float = 5.0                   # FACTS §9: pilot ~5 m
-    main_line_m: float = 22.0                   # FACTS §9: canopy ~20-25 m from the DM
-    stab_line_m: float = 10.0                   # FACTS §9: ~10 m
     pilot_line_ea_n: float = 5.0e4              # axial stiffness EA of each line
     main_line_ea_n: float = 2.0e5
     stab_line_ea_n: float = 2.0e4
@@ -174,7 +171,7 @@ class FlightModel:
             b.mass, b.inertia = mass, list(diag)
         for eq in spec.equalities:
             eq.solref = list(params.weld_solref)
-        lengths = {"t_pilot": params.pilot_line_m, "t_main": params.main_line_m, "t_stab": params.stab_line_m}
+        lengths = {"t_pilot": v.pilot_line_m, "t_main": v.main_line_m, "t_stab": v.stabiliser_line_m}
         for t in spec.tendons:
             t.range = [0.0, lengths[t.name]]
         tb = self._table_layout()
@@ -275,6 +272,7 @@ class FlightModel:
         t[cb.H_STATIC_MARGIN], t[cb.H_CMQ] = aero.static_margin_d, aero.cmq
         t[cb.H_AERO_SCALE] = v.aero_scale
         t[cb.H_AREA_EXP], t[cb.H_OVERSHOOT_W] = aero.area_growth_exponent, aero.overshoot_width_s
+        t[cb.H_WAKE_SPREAD], t[cb.H_OSCILLATION] = v.wake_spread_coefficient, math.radians(v.canopy_oscillation_deg)
         t[cb.H_ENTRY_MODE] = 1.0
         t[cb.H_ENTRY_REF:cb.H_ENTRY_REF + 3] = self.entry_cm_dm()
         t[cb.H_DM_CDA] = v.dm_cd * 0.25 * math.pi * v.dm_diameter_m ** 2
@@ -298,13 +296,15 @@ class FlightModel:
         t[self.body(SHIELD) + cb.B_CDA] = aero.shield_cd * aero.shield_area_m2
         t[self.body(COVER) + cb.B_CDA] = p.cover_cd * 0.25 * math.pi * v.entry_diameter_m ** 2
         ev = sc.events
-        for i, d, cd, t_infl, k_open in ((PILOT, v.pilot_diameter_m, v.pilot_cd, ev.pilot_inflated_s, 1.0),
-                                         (MAIN, v.main_diameter_m, v.main_cd,
-                                          ev.main_inflated_s - ev.back_cover_release_s, v.main_opening_load_factor),
-                                         (STAB, v.stabiliser_diameter_m, v.stabiliser_cd,
-                                          ev.stabiliser_inflated_s - ev.main_release_s, 1.0)):
+        for i, d, cd, t_infl, k_open, line in (
+                (PILOT, v.pilot_diameter_m, v.pilot_cd, ev.pilot_inflated_s, 1.0, v.pilot_line_m),
+                (MAIN, v.main_diameter_m, v.main_cd, ev.main_inflated_s - ev.back_cover_release_s,
+                 v.main_opening_load_factor, v.main_line_m),
+                (STAB, v.stabiliser_diameter_m, v.stabiliser_cd, ev.stabiliser_inflated_s - ev.main_release_s, 1.0,
+                 v.stabiliser_line_m)):
             b = self.body(i)
             t[b + cb.B_CD0] = cd * v.chute_cd_scale
+            t[b + cb.B_LINE] = line
             t[b + cb.B_AREA] = 0.25 * math.pi * d * d
             t[b + cb.B_T_DEPLOY] = math.inf
             t[b + cb.B_T_INFL] = t_infl
@@ -318,11 +318,11 @@ class FlightModel:
         """Line limits as physical tension-only spring-dampers: direct-form solref (-k A0, -c A0) with A0 the
         row's diagonal inverse inertia (tendon_invweight0) and a small constant impedance, so that the limit
         force is k (l - L) + c dl/dt whatever the bodies' masses (computation.rst, eq. solref_direct)."""
-        m, p, mm, t = self.model, self.params, self.mass, self.table
+        m, p, mm, t, v = self.model, self.params, self.mass, self.table, self.scenario.vehicle
         canopy = {PILOT: mm.pilot, MAIN: mm.main, STAB: mm.stab}
         for j, ((name, ia, sa, ib, sb), ea, length) in enumerate(zip(
                 LINES, (p.pilot_line_ea_n, p.main_line_ea_n, p.stab_line_ea_n),
-                (p.pilot_line_m, p.main_line_m, p.stab_line_m))):
+                (v.pilot_line_m, v.main_line_m, v.stabiliser_line_m))):
             k = ea / length
             mu = canopy[ib]
             c = 2.0 * p.line_damping_ratio * math.sqrt(k * mu)

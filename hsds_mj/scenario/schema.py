@@ -55,6 +55,11 @@ class Vehicle:
     aero_scale: float = 1.0                           # multiplies the entry CA (dispersion factor)
     chute_cd_scale: float = 1.0                       # multiplies every canopy Cd (dispersion factor)
     trim_aoa_deg: float = 0.0                         # 3-DoF lift from a trimmed angle of attack
+    pilot_line_m: float = 5.0                         # E, FACTS §9 (pilot ~5 m)
+    main_line_m: float = 22.0                         # E, FACTS §9 (canopy ~20-25 m from the DM)
+    stabiliser_line_m: float = 10.0                   # E, FACTS §9 (~10 m)
+    wake_spread_coefficient: float = 0.57             # R, Schlichting (physics/canopy.py)
+    canopy_oscillation_deg: float = 5.0               # E, stable DGB swing < 10 deg (physics/canopy.py)
 
 
 @dataclass(frozen=True)

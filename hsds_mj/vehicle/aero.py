@@ -1,5 +1,6 @@
 """The aerodynamic database: entry-body coefficients against Knudsen, Mach and angle of attack, the
-front-shield drag, and the canopy drag law (Mach factor, inflation, opening load).
+front-shield drag, and the canopy data (Mach factor, inflation shape; the canopy drag law itself is
+:mod:`hsds_mj.physics.canopy`).
 
 Numbers live in ``hsds_mj/data/aero/<name>.toml`` with their source grades; this module only reads and
 interpolates them. Pure functions of plain numbers: the 3-DoF integrator and the MuJoCo callback share
@@ -68,15 +69,6 @@ class AeroDatabase:
     # --- canopies ------------------------------------------------------------------------------
     def canopy_mach_factor_at(self, mach: float) -> float:
         return float(np.interp(mach, self.canopy_mach_grid, self.canopy_mach_factor))
-
-    def inflation_fraction(self, t_since_deploy_s: float, t_inflation_s: float, opening_load_factor: float) -> float:
-        """Drag area of a canopy over its steady drag area, ``t`` seconds after it starts to deploy:
-        (t/t_inf)^n growth, then an opening overshoot that peaks at ``opening_load_factor``."""
-        if t_since_deploy_s <= 0.0:
-            return 0.0
-        growth = min(t_since_deploy_s / t_inflation_s, 1.0) ** self.area_growth_exponent
-        dt = (t_since_deploy_s - t_inflation_s) / self.overshoot_width_s
-        return growth + (opening_load_factor - 1.0) * math.exp(-dt * dt)
 
     def canopy_added_mass_kg(self, density_kg_m3: float, diameter_m: float) -> float:
         """Added mass of an inflated canopy of nominal diameter ``diameter_m``."""

@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from ..physics.canopy import canopy_drag_area_m2, inflation_fraction, wake_factor
 from ..scenario.schema import Events, Vehicle
 from .aero import AeroDatabase
 
@@ -28,10 +29,17 @@ class DescentVehicle:
         return (None, None, v.mass_after_back_cover_kg, v.mass_after_front_shield_kg,
                 v.mass_under_stabiliser_kg, v.mass_under_stabiliser_kg)[phase]
 
-    def _canopy(self, diameter_m, cd0, t_since_deploy_s, t_inflation_s, opening_load_factor, mach):
-        frac = self.aero.inflation_fraction(t_since_deploy_s, t_inflation_s, opening_load_factor)
-        return (cd0 * self.vehicle.chute_cd_scale * self.aero.canopy_mach_factor_at(mach)
-                * disk_area_m2(diameter_m) * frac)
+    def _canopy(self, diameter_m, cd0, line_m, t_since_deploy_s, t_inflation_s, opening_load_factor, mach,
+                forebody_cda_m2):
+        """CdA [m²] of a canopy behind a forebody of drag area ``forebody_cda_m2`` (physics/canopy.py)."""
+        v, a = self.vehicle, self.aero
+        area = disk_area_m2(diameter_m)
+        return canopy_drag_area_m2(
+            cd0 * v.chute_cd_scale, area,
+            inflation_fraction(t_since_deploy_s, t_inflation_s, opening_load_factor, a.area_growth_exponent,
+                               a.overshoot_width_s),
+            a.canopy_mach_factor_at(mach), wake_factor(forebody_cda_m2, line_m, area, v.wake_spread_coefficient),
+            math.radians(v.canopy_oscillation_deg))
 
     def entry_body(self, knudsen: float, mach: float) -> tuple[float, float]:
         """(CD·A, CL·A) of the front-shield configuration at the scenario's trim angle of attack."""
@@ -48,19 +56,21 @@ class DescentVehicle:
         if phase <= 1:
             cda, cla = self.entry_body(knudsen, mach)
             if phase == 1:
-                cda += self._canopy(v.pilot_diameter_m, v.pilot_cd, tau_s, e.pilot_inflated_s, 1.0, mach)
+                cda += self._canopy(v.pilot_diameter_m, v.pilot_cd, v.pilot_line_m, tau_s, e.pilot_inflated_s,
+                                    1.0, mach, cda)
             return cda, cla
         if phase == 2:
             cda, _ = self.entry_body(knudsen, mach)
-            return cda + self._canopy(v.main_diameter_m, v.main_cd, tau_s - e.back_cover_release_s,
+            return cda + self._canopy(v.main_diameter_m, v.main_cd, v.main_line_m, tau_s - e.back_cover_release_s,
                                       e.main_inflated_s - e.back_cover_release_s,
-                                      v.main_opening_load_factor, mach), 0.0
+                                      v.main_opening_load_factor, mach, cda), 0.0
         dm = v.dm_cd * disk_area_m2(v.dm_diameter_m)
         if phase == 3:
-            return dm + self._canopy(v.main_diameter_m, v.main_cd, tau_s - e.back_cover_release_s,
+            return dm + self._canopy(v.main_diameter_m, v.main_cd, v.main_line_m, tau_s - e.back_cover_release_s,
                                      e.main_inflated_s - e.back_cover_release_s,
-                                     v.main_opening_load_factor, mach), 0.0
+                                     v.main_opening_load_factor, mach, dm), 0.0
         if phase == 4:
-            return dm + self._canopy(v.stabiliser_diameter_m, v.stabiliser_cd, tau_s - e.main_release_s,
-                                     e.stabiliser_inflated_s - e.main_release_s, 1.0, mach), 0.0
+            return dm + self._canopy(v.stabiliser_diameter_m, v.stabiliser_cd, v.stabiliser_line_m,
+                                     tau_s - e.main_release_s, e.stabiliser_inflated_s - e.main_release_s, 1.0,
+                                     mach, dm), 0.0
         return 0.0, 0.0

@@ -2,15 +2,18 @@
 
 Models (``ATMOSPHERE_MODELS``): ``hasi2005`` (measured, hasi2005.py) and the reconstructed engineering
 models ``yelle1997-min``, ``yelle1997-rec``, ``yelle1997-max`` (yelle1997.py). Every table is in
-hydrostatic balance, dP/dz = -rho GM/(R+z)^2, with the real-gas properties of gas.py.
+hydrostatic balance, dP/dz = -rho GM/(R+z)^2, with the real-gas properties of gas.py, except where
+``hasi2005`` flies the HASI entry table as measured (158-1380 km; see hasi2005.py).
 """
 from __future__ import annotations
+
+from dataclasses import replace
 
 import numpy as np
 import pandas as pd
 
 from .base import AtmosphereState, AtmosphereTable
-from .gas import column_table
+from .gas import hydrostatic_pressure, table_from_pressure
 from .hasi2005 import hasi2005_table
 from .perturbations import perturbed_temperature
 from .yelle1997 import yelle1997_table
@@ -43,8 +46,10 @@ def load_atmosphere(model: str, *, density_scale: float = 1.0, perturbation_sigm
     density_scale multiplies P and rho together. perturbation_sigma (relative, dimensionless) and
     perturbation_scale_m set the AR(1) temperature noise; gravity_wave_amplitude_k (half the
     peak-to-peak, K) and gravity_wave_wavelength_m the gravity waves (perturbations.py). After
-    perturbing T the pressure is re-integrated from the model's surface pressure. ``rng`` is required
-    when either perturbation is on."""
+    perturbing T, the pressure takes the perturbation's hydrostatic response,
+    P' = P hydro(T') / hydro(T) with hydro() integrated from the model's surface pressure: a balanced
+    model stays balanced, and the measured hasi2005 entry pressures keep their own structure. ``rng`` is
+    required when either perturbation is on."""
     base = _base(model)
     if not density_scale > 0.0:
         raise ValueError(f"density_scale must be > 0, got {density_scale!r}")
@@ -60,13 +65,26 @@ def load_atmosphere(model: str, *, density_scale: float = 1.0, perturbation_sigm
                          "perturbation_sigma > 0 or gravity_wave_amplitude_k > 0")
     if not perturbed and density_scale == 1.0:
         return base
-    t = base.temperature_k
+    table = base
     if perturbed:
-        t = perturbed_temperature(base.altitude_m, t, sigma=perturbation_sigma, scale_m=perturbation_scale_m,
-                                  wave_amplitude_k=gravity_wave_amplitude_k,
-                                  wavelength_m=gravity_wave_wavelength_m, rng=rng)
-    return column_table(base.name, base.altitude_m, t, base.x_ch4, base.x_ar, base.pressure_pa[0],
-                        pressure_scale=density_scale)
+        t, p = base.temperature_k, base.pressure_pa
+        t_new = perturbed_temperature(base.altitude_m, t, sigma=perturbation_sigma, scale_m=perturbation_scale_m,
+                                      wave_amplitude_k=gravity_wave_amplitude_k,
+                                      wavelength_m=gravity_wave_wavelength_m, rng=rng)
+        p = p * (hydrostatic_pressure(base.altitude_m, t_new, base.x_ch4, base.x_ar, p[0])
+                 / hydrostatic_pressure(base.altitude_m, t, base.x_ch4, base.x_ar, p[0]))
+        table = table_from_pressure(base.name, base.altitude_m, t_new, base.x_ch4, base.x_ar, p)
+    if density_scale == 1.0:
+        return table
+    # P and rho scaled together (still in balance); Z, gamma and the sound speed keep their values
+    return replace(table, pressure_pa=_frozen(table.pressure_pa * density_scale),
+                   density_kg_m3=_frozen(table.density_kg_m3 * density_scale),
+                   mean_free_path_m=_frozen(table.mean_free_path_m / density_scale))
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a.flags.writeable = False
+    return a
 
 
 def atmosphere_dataframe(model: str, altitudes_m=None, **load_kwargs) -> pd.DataFrame:

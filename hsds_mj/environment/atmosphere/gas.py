@@ -168,22 +168,25 @@ def hydrostatic_pressure(altitude_m, temperature_k, x_ch4, x_ar, surface_pressur
     return p
 
 
-def column_table(name, altitude_m, temperature_k, x_ch4, x_ar, surface_pressure_pa,
-                 pressure_scale=1.0) -> AtmosphereTable:
-    """An AtmosphereTable whose pressure is integrated hydrostatically from ``surface_pressure_pa``.
-    ``pressure_scale`` multiplies P and rho together afterwards (still in balance); Z, gamma and
-    the sound speed keep their unscaled values."""
+def table_from_pressure(name, altitude_m, temperature_k, x_ch4, x_ar, pressure_pa) -> AtmosphereTable:
+    """An AtmosphereTable with the given P, T and composition on ``altitude_m``; every other column from
+    the real-gas equations of this module."""
     z = np.asarray(altitude_m, float)
     t = np.asarray(temperature_k, float)
+    p = np.asarray(pressure_pa, float)
     x_ch4 = np.broadcast_to(np.asarray(x_ch4, float), z.shape).copy()
     x_ar = np.broadcast_to(np.asarray(x_ar, float), z.shape).copy()
-    p = hydrostatic_pressure(z, t, x_ch4, x_ar, surface_pressure_pa)
     cols = dict(
-        altitude_m=z, pressure_pa=p * pressure_scale, temperature_k=t,
-        density_kg_m3=density(t, p, x_ch4, x_ar) * pressure_scale,
+        altitude_m=z, pressure_pa=p, temperature_k=t, density_kg_m3=density(t, p, x_ch4, x_ar),
         molar_mass_kg_mol=molar_mass(x_ch4, x_ar), gamma=heat_capacity_ratio(t, p, x_ch4, x_ar),
         speed_of_sound_m_s=speed_of_sound(t, p, x_ch4, x_ar), viscosity_pa_s=viscosity(t),
-        mean_free_path_m=mean_free_path(t, p, x_ch4, x_ar) / pressure_scale, x_ch4=x_ch4, x_ar=x_ar)
+        mean_free_path_m=mean_free_path(t, p, x_ch4, x_ar), x_ch4=x_ch4, x_ar=x_ar)
     for v in cols.values():
         v.flags.writeable = False
     return AtmosphereTable(name=name, **cols)
+
+
+def column_table(name, altitude_m, temperature_k, x_ch4, x_ar, surface_pressure_pa) -> AtmosphereTable:
+    """An AtmosphereTable whose pressure is integrated hydrostatically from ``surface_pressure_pa``."""
+    p = hydrostatic_pressure(altitude_m, temperature_k, x_ch4, x_ar, surface_pressure_pa)
+    return table_from_pressure(name, altitude_m, temperature_k, x_ch4, x_ar, p)

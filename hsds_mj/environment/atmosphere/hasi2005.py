@@ -14,11 +14,21 @@ Sources (shipped tables in ``hsds_mj/data/titan``, see its README): HASI L4 desc
   above the homopause.
 * Ar: 0. The archived GCMS product (GCMS_MOLE_FRACTION_STG2) carries N2 and CH4 only; the revised
   40Ar mole fraction, 3.39e-5 (Niemann et al. 2010, ENV §4), would change M by 1.5e-5 relative.
-* Pressure: integrated upward from the measured surface pressure (first descent row, 146645 Pa) with
-  this T, M, the real-gas Z and g = GM/(R+z)^2, so dP/dz = -rho g holds on the grid. It departs from the
-  tabulated HASI pressures (which are not hydrostatically consistent, data README) by at most
-  DESCENT_DEPARTURE below 146.5 km and ENTRY_DEPARTURE from 158 to 1380 km (|ln(P/P_tab)|; measured
-  values in the constants' comments, checked in tests/test_atmosphere.py).
+* Pressure, below 146.5 km: integrated upward from the measured surface pressure (first descent row,
+  146645 Pa) with this T, M, the real-gas Z and g = GM/(R+z)^2, so dP/dz = -rho g holds on the grid. It
+  departs from the tabulated HASI descent pressures (not hydrostatically consistent, data README) by at
+  most DESCENT_DEPARTURE (|ln(P/P_tab)|): 6.2 hPa at most, at most 1.22 times the PPI's stated
+  1-sigma (1 % of its range's full scale, SEED Table 3), T exact on the source levels (tests).
+* Pressure, 158-1380 km: the HASI entry table itself (log-linear between its 1 km levels). That table was
+  derived from the drag density the accelerometers measured, rho = 2 m a / (CD A v^2) (FACTS §5), so
+  flying it flies the density Huygens saw: rho = P M / (Z R T) with our M reproduces the table's
+  P M / (R T) to 0.1 % (Z - 1 < 1e-3 up there). It is not in balance with our g: its pressure gradient
+  implies M g = ENTRY_IMPLIED_MG_RATIO times ours (the entry product's own M and g, data README). That
+  figure is kept, documented and tested, not re-integrated away: re-integrating from the surface made
+  the density 3.9 % high at 235 km and 26 % high at 1000 km.
+* 146.5-158 km (the gap between the tables): hydrostatic from below, with ln P pulled linearly onto the
+  entry table's value at 158 km (the two tables disagree there by GAP_MISMATCH in ln P).
+* Above 1380 km: hydrostatic (isothermal, our M g) from the table's top pressure.
 """
 from __future__ import annotations
 
@@ -28,22 +38,17 @@ from pathlib import Path
 import numpy as np
 
 from .base import AtmosphereTable
-from .gas import ALTITUDE_GRID_M, column_table
+from .gas import ALTITUDE_GRID_M, hydrostatic_pressure, table_from_pressure
 
 #: Largest |ln(P_integrated / P_tabulated)| over the descent table (0-146.5 km). Measured: 0.0152 at
 #: 36 km (integrated 1.5 % low between 20 and 45 km, 0.5-0.8 % high between 70 and 140 km).
 DESCENT_DEPARTURE = 0.018
-#: Same over the entry table (158-1380 km). Measured: 0.252 at 1228 km. The integrated pressure is high
-#: everywhere: by 2.8 % at 158 km (the two HASI tables disagree there), growing to 12 % at 500 km and
-#: 25 % above 1000 km, i.e. ~1.1 % in mean scale height over the 20 e-foldings above 158 km: the entry
-#: product was derived from the drag density with its own M and g (data README): its pressure gradient
-#: implies M g ~1.3 % above ours (M 27.7-28.3 g/mol with g = GM/r^2). Tried (2026-12-14, not kept): the
-#: entry levels' hydrostatic temperature T = -M g / (R d ln P_tab/dz) (1.3-3 K below T_tab) brings the
-#: departure to a constant 2.8 % (the 158 km junction) and the density to the tabulated gradient's; it
-#: moves t0 by -0.28 s and the peak by +1.1 %, and drops the default noise-free reconstruction below the
-#: order-of-magnitude test (RMS 3.2 m vs noisy 14.6 m: the main-canopy beta is weakly constrained above
-#: the main release), so it waits for a better-constrained reconstruction.
-ENTRY_DEPARTURE = 0.28
+#: ln(P_hydrostatic(158 km) / P_entry_table(158 km)) with the pressure integrated from the surface
+#: through the linear-T gap. Measured: 0.0277.
+GAP_MISMATCH = 0.028
+#: (M g implied by the entry table's d ln P / dz and T) / (our M g), mean over 160-1000 km. Measured:
+#: 1.0139 (0.999-1.038 level to level, centred differences on the 1 km levels).
+ENTRY_IMPLIED_MG_RATIO = 1.014
 #: The shipped measured tables (``hsds_mj/data/titan``).
 DATA_DIR = Path(__file__).resolve().parents[2] / "data" / "titan"
 #: Thickness [m] of the top slice of the entry table whose mean temperature continues above 1380 km.
@@ -75,4 +80,14 @@ def hasi2005_table() -> AtmosphereTable:
     t_src = np.concatenate((descent["temperature_k"], entry["temperature_k"]))
     t = np.where(z <= top, np.interp(z, z_src, t_src), t_top)
     x_ch4 = np.interp(z, gcms["altitude_m"], gcms["ch4_mole_fraction"])
-    return column_table("hasi2005", z, t, x_ch4, 0.0, descent["pressure_pa"][0])
+    p = hydrostatic_pressure(z, t, x_ch4, 0.0, descent["pressure_pa"][0])
+    z0, z1 = descent["altitude_m"][-1], entry["altitude_m"][0]
+    ln_p = np.log(p)
+    ln_tab = np.interp(z, entry["altitude_m"], np.log(entry["pressure_pa"]))
+    gap = (z > z0) & (z < z1)
+    ln_p[gap] += (z[gap] - z0) / (z1 - z0) * (ln_tab[z == z1][0] - ln_p[z == z1][0])
+    measured = (z >= z1) & (z <= top)
+    ln_p[measured] = ln_tab[measured]
+    above = z > top
+    ln_p[above] = ln_tab[z == top][0] + np.log(p[above] / p[z == top][0])
+    return table_from_pressure("hasi2005", z, t, x_ch4, 0.0, np.exp(ln_p))

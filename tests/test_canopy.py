@@ -59,8 +59,8 @@ def test_the_3dof_vehicle_flies_the_kernel():
     veh = DescentVehicle(v, e, load_aero_database(v.aero_database))
     dm = v.dm_cd * disk_area_m2(v.dm_diameter_m)
     area = disk_area_m2(v.stabiliser_diameter_m)
-    cda, _ = veh.areas(4, e.main_release_s + 600.0, 0.1, 1e-6)
-    expected = dm + canopy_drag_area_m2(
+    body, lift, canopy, line = veh.drag_areas(4, e.main_release_s + 600.0, 0.1, 1e-6)
+    assert (body, lift, line) == (dm, 0.0, v.stabiliser_line_m)
+    assert canopy == pytest.approx(canopy_drag_area_m2(
         v.stabiliser_cd * v.chute_cd_scale, area, 1.0, 1.0,
-        wake_factor(dm, v.stabiliser_line_m, area, v.wake_spread_coefficient), math.radians(v.canopy_oscillation_deg))
-    assert cda == pytest.approx(expected, rel=1e-12)
+        wake_factor(dm, v.stabiliser_line_m, area, v.wake_spread_coefficient), math.radians(v.canopy_oscillation_deg)), rel=1e-12)

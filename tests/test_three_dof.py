@@ -7,6 +7,7 @@ import pytest
 
 from flight_fixtures import analytic_environment, exponential_atmosphere
 from hsds_mj.environment.gravity import gravity_accel_xyz, gravity_potential
+from hsds_mj.physics.canopy import canopy_drag_area_m2, wake_factor
 from hsds_mj.scenario import load_scenario, scenario_with
 from hsds_mj.trajectory import three_dof as td
 from hsds_mj.trajectory.result import EVENT_ORDER, TRUTH_COLUMNS
@@ -73,12 +74,17 @@ def test_terminal_velocity_under_each_parachute(phase, chute):
     sol = td._solve(model, phase, 0.0, 300.0, y0)
     y = sol.y[:, -1]
     g = -gravity_accel_xyz(*y[:3])[0]
-    cda, _ = model.vehicle.areas(phase, 300.0 - model.t0, 0.0, 1e-6)
+    body, _, canopy, _ = model.vehicle.drag_areas(phase, 300.0 - model.t0, 0.0, 1e-6)
+    cda = body + canopy                                 # uniform air: the canopy's place does not matter
     v = sc.vehicle
-    expected_cda = {2: None, 3: v.main_cd * disk_area_m2(v.main_diameter_m) + v.dm_cd * disk_area_m2(v.dm_diameter_m),
-                    4: v.stabiliser_cd * disk_area_m2(v.stabiliser_diameter_m) + v.dm_cd * disk_area_m2(v.dm_diameter_m)}[phase]
-    if expected_cda is not None:
-        assert cda == pytest.approx(expected_cda, rel=1e-12)
+    if phase > 2:
+        dm = v.dm_cd * disk_area_m2(v.dm_diameter_m)
+        d, cd, line = (v.main_diameter_m, v.main_cd, v.main_line_m) if phase == 3 else \
+            (v.stabiliser_diameter_m, v.stabiliser_cd, v.stabiliser_line_m)
+        area = disk_area_m2(d)
+        wake = wake_factor(dm, line, area, v.wake_spread_coefficient)
+        assert body == dm and canopy == pytest.approx(
+            canopy_drag_area_m2(cd, area, 1.0, 1.0, wake, math.radians(v.canopy_oscillation_deg)), rel=1e-12)
     assert -y[3] == pytest.approx(math.sqrt(2 * mass * g / (rho * cda)), rel=0.005)
 
 

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numpy as np
 import pandas as pd
 
 #: Events in flight order (interface contract).
@@ -43,3 +44,20 @@ class FlightResult:
 
     def event_et(self, name: str) -> float:
         return float(self.events.loc[self.events["event"] == name, "et_s"].iloc[0])
+
+    def altitude_at(self, time_from_t0_s) -> np.ndarray:
+        """Altitude [m] above the local surface at times [s after t0], linear between the truth rows
+        (20 Hz near events, 1 Hz elsewhere)."""
+        return np.interp(time_from_t0_s, self.truth["time_from_t0_s"].to_numpy(), self.truth["altitude_m"].to_numpy())
+
+    def crossing_time(self, altitude_m: float) -> float:
+        """Seconds after t0 at which the descent first passes down through ``altitude_m`` (linear between
+        the truth rows); the impact for 0 m."""
+        if altitude_m <= 0.0:
+            return float(self.summary["descent_duration_s"])
+        t, h = self.truth["time_from_t0_s"].to_numpy(), self.truth["altitude_m"].to_numpy()
+        i = np.flatnonzero((t[:-1] >= 0.0) & (h[:-1] >= altitude_m) & (h[1:] < altitude_m))
+        if not i.size:
+            raise ValueError(f"the descent never passes through {altitude_m} m")
+        i = i[0]
+        return float(t[i] + (h[i] - altitude_m) / (h[i] - h[i + 1]) * (t[i + 1] - t[i]))

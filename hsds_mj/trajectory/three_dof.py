@@ -3,6 +3,8 @@
 State ``[x, y, z, vx, vy, vz, m]`` in the Titan-equatorial inertial frame of the interface epoch (see
 :mod:`hsds_mj.trajectory.setup`), SI units. Forces: zonal gravity (J2, J3) and aerodynamic drag (and lift
 at a trim angle of attack) relative to the air, which co-rotates with Titan plus the scenario's winds.
+The canopy's drag is evaluated in the air at the canopy, its line length up-wind of the body (10-22 m
+above it in the descent: 0.05-0.1 % less density, as the 6-DoF train sees it).
 Integration: SciPy DOP853 (8th-order Dormand-Prince with dense output), one leg between every pair of
 discontinuities of the vehicle model, with event location for peak deceleration, s0, 1 km and impact.
 """
@@ -104,7 +106,12 @@ class ThreeDof:
         mach = vrel / a_snd
         kn = lam / self.lref
         q = 0.5 * rho * vrel * vrel
-        cda, cla = self.vehicle.areas(phase, t - self.t0, mach, kn) if self.aero_on else (0.0, 0.0)
+        cda, cla, cda_c, line = self.vehicle.drag_areas(phase, t - self.t0, mach, kn) if self.aero_on \
+            else (0.0, 0.0, 0.0, 0.0)
+        if cda_c != 0.0:
+            # the canopy flies its line length up-wind of the body: its drag in the air there
+            h_c = h - line * (ux * rx + uy * ry + uz * rz) / max(vrel, 1e-12)
+            cda += cda_c * self.air.air(h_c)[0] / rho
         k = q / m / max(vrel, 1e-12)
         dx, dy, dz = -k * cda * rx, -k * cda * ry, -k * cda * rz
         if cla != 0.0:

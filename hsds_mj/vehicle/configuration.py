@@ -50,27 +50,29 @@ class DescentVehicle:
         area = self.aero.entry_area_m2
         return (ca * c + cn * s) * area, (cn * c - ca * s) * area
 
-    def areas(self, phase: int, tau_s: float, mach: float, knudsen: float) -> tuple[float, float]:
-        """(CD·A, CL·A) in m² in ``phase`` at ``tau_s`` seconds after t0."""
+    def drag_areas(self, phase: int, tau_s: float, mach: float, knudsen: float) -> tuple[float, float, float, float]:
+        """(CD·A of the body, CL·A, CD·A of the canopy, the canopy's line length) in m², m² and m in
+        ``phase`` at ``tau_s`` seconds after t0. The canopy flies its line length behind the body (the
+        3-DoF evaluates its drag there: docs/trajectory.md)."""
         v, e = self.vehicle, self.events
-        if phase <= 1:
+        if phase == 0:
+            return (*self.entry_body(knudsen, mach), 0.0, 0.0)
+        if phase == 1:
             cda, cla = self.entry_body(knudsen, mach)
-            if phase == 1:
-                cda += self._canopy(v.pilot_diameter_m, v.pilot_cd, v.pilot_line_m, tau_s, e.pilot_inflated_s,
-                                    1.0, mach, cda)
-            return cda, cla
+            return cda, cla, self._canopy(v.pilot_diameter_m, v.pilot_cd, v.pilot_line_m, tau_s,
+                                          e.pilot_inflated_s, 1.0, mach, cda), v.pilot_line_m
         if phase == 2:
             cda, _ = self.entry_body(knudsen, mach)
-            return cda + self._canopy(v.main_diameter_m, v.main_cd, v.main_line_m, tau_s - e.back_cover_release_s,
-                                      e.main_inflated_s - e.back_cover_release_s,
-                                      v.main_opening_load_factor, mach, cda), 0.0
+            return cda, 0.0, self._canopy(v.main_diameter_m, v.main_cd, v.main_line_m,
+                                          tau_s - e.back_cover_release_s, e.main_inflated_s - e.back_cover_release_s,
+                                          v.main_opening_load_factor, mach, cda), v.main_line_m
         dm = v.dm_cd * disk_area_m2(v.dm_diameter_m)
         if phase == 3:
-            return dm + self._canopy(v.main_diameter_m, v.main_cd, v.main_line_m, tau_s - e.back_cover_release_s,
-                                     e.main_inflated_s - e.back_cover_release_s,
-                                     v.main_opening_load_factor, mach, dm), 0.0
+            return dm, 0.0, self._canopy(v.main_diameter_m, v.main_cd, v.main_line_m, tau_s - e.back_cover_release_s,
+                                         e.main_inflated_s - e.back_cover_release_s, v.main_opening_load_factor,
+                                         mach, dm), v.main_line_m
         if phase == 4:
-            return dm + self._canopy(v.stabiliser_diameter_m, v.stabiliser_cd, v.stabiliser_line_m,
-                                     tau_s - e.main_release_s, e.stabiliser_inflated_s - e.main_release_s, 1.0,
-                                     mach, dm), 0.0
-        return 0.0, 0.0
+            return dm, 0.0, self._canopy(v.stabiliser_diameter_m, v.stabiliser_cd, v.stabiliser_line_m,
+                                         tau_s - e.main_release_s, e.stabiliser_inflated_s - e.main_release_s, 1.0,
+                                         mach, dm), v.stabiliser_line_m
+        return 0.0, 0.0, 0.0, 0.0

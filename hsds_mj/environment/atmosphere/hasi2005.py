@@ -18,7 +18,12 @@ Sources (shipped tables in ``hsds_mj/data/titan``, see its README): HASI L4 desc
   146645 Pa) with this T, M, the real-gas Z and g = GM/(R+z)^2, so dP/dz = -rho g holds on the grid. It
   departs from the tabulated HASI descent pressures (not hydrostatically consistent, data README) by at
   most DESCENT_DEPARTURE (|ln(P/P_tab)|): 6.2 hPa at most, at most 1.22 times the PPI's stated
-  1-sigma (1 % of its range's full scale, SEED Table 3), T exact on the source levels (tests).
+  1-sigma (1 % of its range's full scale, SEED Table 3), T exact on the source levels (tests). Tried
+  (2026-12-17, not kept): the tabulated descent pressures themselves, 1-1.5 % above the hydrostatic ones
+  between 20 and 45 km. Flown with canopy drag refitted to the four HASI timing points
+  (docs/calibration.md), they lower the fit's chi2 from 3.9 to 1.5 (20 km crossing -1.2 instead of
+  -1.8 sigma), but the table is then out of balance by the same 1.5 %, and a hydrostatic reconstruction
+  of its own sensed P and T (the DTWG method, FACTS §5) puts levels ~300 m off at 36 km: kept hydrostatic.
 * Pressure, 158-1380 km: the HASI entry table itself (log-linear between its 1 km levels). That table was
   derived from the drag density the accelerometers measured, rho = 2 m a / (CD A v^2) (FACTS §5), so
   flying it flies the density Huygens saw: rho = P M / (Z R T) with our M reproduces the table's

@@ -14,10 +14,7 @@ import importlib
 import importlib.metadata
 import json
 import math
-import os
 import platform
-import shutil
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 
@@ -26,6 +23,7 @@ import pandas as pd
 
 from hsds_mj.errors import InputError
 from hsds_mj.io import plots as quicklook_plots
+from hsds_mj.io.files import write_folder
 from hsds_mj.io.mission_format import read_dat, write_dat
 from hsds_mj.scenario.loader import scenario_to_dict
 from hsds_mj.sensing.spec import EVENT_NAMES, load_sensor_specs
@@ -162,35 +160,6 @@ def _write_contents(root: Path, *, truth, events, summary, data, scenario_dict, 
     (root / "manifest.json").write_bytes(_json_bytes(manifest))
 
 
-def _atomic(out_dir, overwrite: bool, fill) -> Path:
-    """Run ``fill(folder)`` on a hidden sibling of ``out_dir`` and rename it into place when it returns;
-    on any failure remove it and leave ``out_dir`` as it was."""
-    out = Path(out_dir)
-    if out.exists() and not overwrite:
-        raise InputError(out, "out_dir", str(out), "a folder that does not exist yet (or overwrite=True, --overwrite)")
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
-    try:
-        fill(tmp)
-        os.chmod(tmp, 0o755)
-        if out.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=out.parent))
-            os.replace(out, old / "previous")
-            try:
-                os.replace(tmp, out)
-            except BaseException:
-                os.replace(old / "previous", out)
-                raise
-            finally:
-                shutil.rmtree(old, ignore_errors=True)
-        else:
-            os.replace(tmp, out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    return out
-
-
 def write_dataset(out_dir, *, truth: pd.DataFrame, events: pd.DataFrame, summary: dict, data: dict,
                   scenario_dict: dict, seeds: dict, extra_files: dict | None = None, overwrite: bool = False,
                   plots: bool = True, headers: dict | None = None, truth_extra: dict | None = None) -> Path:
@@ -200,7 +169,7 @@ def write_dataset(out_dir, *, truth: pd.DataFrame, events: pd.DataFrame, summary
     ``scenario_dict['sensors']['spec_dir']``, else the packaged ones); ``truth_extra``: NAME -> frame
     written as truth/NAME.csv; ``extra_files``: relative path -> bytes. An existing ``out_dir`` is an
     InputError unless ``overwrite``. Nothing appears at ``out_dir`` unless every file was written."""
-    return _atomic(out_dir, overwrite, lambda root: _write_contents(
+    return write_folder(out_dir, overwrite, lambda root: _write_contents(
         root, truth=truth, events=events, summary=summary, data=data, scenario_dict=scenario_dict, seeds=seeds,
         extra_files=extra_files, plots=plots, headers=headers, truth_extra=truth_extra))
 
@@ -223,7 +192,7 @@ def write_truth_folder(out_dir, result, scenario, overwrite: bool = False) -> Pa
         (root / "truth" / "trajectory.csv").write_bytes(_csv_bytes(result.truth))
         for name, frame in sorted(_flight_frames(result).items()):
             (root / "truth" / f"{name}.csv").write_bytes(_csv_bytes(frame))
-    return _atomic(out_dir, overwrite, fill)
+    return write_folder(out_dir, overwrite, fill)
 
 
 def write_dataset_from_flight(out_dir, result, scenario, data: dict, overwrite: bool = False,

@@ -13,7 +13,7 @@ from .pipeline import generate, simulate, simulate_samples  # noqa: E402
 from .scenario import load_scenario, scenario_with  # noqa: E402
 
 __all__ = ["generate", "simulate", "simulate_samples", "load_scenario", "scenario_with", "read_dataset",
-           "touchdown", "__version__"]
+           "touchdown", "calibrate", "__version__"]
 
 
 def read_dataset(path):
@@ -27,3 +27,10 @@ def touchdown(scenario=None, **kwargs):
     see hsds_mj.flight6dof.touchdown.touchdown for the keywords (surface, params, drift_m_s, ...)."""
     from .flight6dof.touchdown import touchdown as _touchdown
     return _touchdown(scenario, **kwargs)
+
+
+def calibrate(scenario=None, **kwargs):
+    """Fit scenario keys to measured targets on the 3-DoF (targets=, fit=, out=, bounds=, ...); see
+    hsds_mj.calibration.fit.calibrate."""
+    from .calibration import calibrate as _calibrate
+    return _calibrate(scenario, **kwargs)

@@ -10,7 +10,7 @@ import json
 import sys
 from pathlib import Path
 
-from .errors import InputError, SimulationError
+from .errors import CalibrationError, InputError, SimulationError
 
 
 def _scenario_arg(p):
@@ -100,6 +100,16 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("dir", help="dataset folder")
     p.add_argument("--out", required=True, help="folder for trajectory.csv, comparison.json and plots")
     p.add_argument("--aoa", action="store_true", help="also try to retrieve the entry angle of attack")
+    p = sub.add_parser("calibrate", help="fit scenario keys to measured targets (3-DoF weighted least squares)")
+    _scenario_arg(p)
+    p.add_argument("--target", required=True, help="target CSV(s), comma-separated: timing points, a profile "
+                                                   "or summary figures (docs/calibration.md)")
+    p.add_argument("--fit", required=True, help="scenario keys to fit, comma-separated (e.g. vehicle.main_cd)")
+    p.add_argument("--bound", action="append", default=[], metavar="KEY=LO,HI",
+                   help="bounds of a fitted key, repeatable (default: its allowed range within start ± 50 %%)")
+    p.add_argument("--out", required=True, help="folder for calibrated.toml, fit.json and residuals.png")
+    p.add_argument("--overwrite", action="store_true")
+    p.add_argument("--quiet", action="store_true", help="no per-flight progress on stderr")
     from .campaign.runner import add_campaign_parser
     add_campaign_parser(sub)
     return ap
@@ -253,12 +263,29 @@ def _cmd_render(a):
     return 0
 
 
+def _cmd_calibrate(a):
+    from .calibration import calibrate
+    bounds = {}
+    for item in a.bound:
+        key, sep, values = item.partition("=")
+        if not sep:
+            raise InputError("<command line>", "--bound", item, "KEY=LO,HI with KEY a fitted key")
+        bounds[key.strip()] = _floats(values, f"--bound {key.strip()}", 2)
+    res = calibrate(a.scenario, targets=a.target.split(","), fit=a.fit, out=a.out, bounds=bounds,
+                    progress=not a.quiet, overwrite=a.overwrite)
+    for key, x0, v, s in zip(res.keys, res.start, res.values, res.sigma):
+        print(f"{key:32s} {x0:.6g} -> {v:.6g} ± {s:.3g}")
+    print(f"chi² {res.chi2_start:.4g} -> {res.chi2:.4g} for {res.dof} dof, {res.flights} flights, "
+          f"{res.seconds:.0f} s; {len(res.flags)} flag(s); written to {res.out}")
+    return 0
+
+
 def _cmd_campaign(a):
     from .campaign import cli_campaign
     return cli_campaign(a)
 
 
-COMMANDS = {"campaign": _cmd_campaign, "render": _cmd_render, "generate": _cmd_generate, "simulate": _cmd_simulate, "atmosphere": _cmd_atmosphere,
+COMMANDS = {"calibrate": _cmd_calibrate, "campaign": _cmd_campaign, "render": _cmd_render, "generate": _cmd_generate, "simulate": _cmd_simulate, "atmosphere": _cmd_atmosphere,
             "tune-impact": _cmd_tune_impact, "touchdown": _cmd_touchdown, "validate": _cmd_validate, "reconstruct": _cmd_reconstruct}
 
 
@@ -269,7 +296,7 @@ def main(argv=None) -> int:
     except InputError as exc:
         print(f"hsds {args.command}: error: {exc}", file=sys.stderr)
         return 2
-    except SimulationError as exc:
+    except (SimulationError, CalibrationError) as exc:
         print(f"hsds {args.command}: {exc}", file=sys.stderr)
         return 1
 

@@ -15,3 +15,7 @@ class SimulationError(RuntimeError):
     def __init__(self, time_s, phase, cause):
         self.time_s, self.phase, self.cause = time_s, phase, cause
         super().__init__(f"simulation stopped at t = {time_s:.3f} s in phase '{phase}': {cause}")
+
+
+class CalibrationError(RuntimeError):
+    """A calibration fit that did not converge: says why (the solver's message, the flights flown)."""

@@ -403,6 +403,15 @@ def scenario_with(s: Scenario, **overrides) -> Scenario:
     return dataclasses.replace(_build(data, label, base), source=s.source)
 
 
+def real_range(key: str):
+    """``(lo, hi, lo_open, hi_open)`` of a real-valued number key ('vehicle.main_cd'), None for any other
+    key (integers, strings, booleans, lists, unknown keys)."""
+    rule = RULES.get(key)
+    if not isinstance(rule, _Num) or rule.integer:
+        return None
+    return rule.lo, rule.hi, rule.lo_open, rule.hi_open
+
+
 def dump_toml(d: dict) -> str:
     """TOML text for a dict of scalars and flat tables of scalars / (nested) lists."""
     scalars = [f"{_toml_key(k)} = {_toml_value(v)}" for k, v in d.items() if not isinstance(v, dict)]

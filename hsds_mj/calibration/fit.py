@@ -1,0 +1,220 @@
+"""The fit: weighted least squares of scenario keys against targets, on the 3-DoF (docs/calibration.md)."""
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import least_squares
+
+from ..errors import CalibrationError
+from ..scenario import load_scenario
+from ..scenario.schema import Scenario
+from .model import Flight, Parameter, apply, effective_sigmas, parameters, residuals, simulated
+from .targets import Target, check_reachable, read_targets
+
+
+@dataclass(frozen=True)
+class FitSettings:
+    """Solver and flag settings. ``diff_step``: finite-difference step relative to x/x0 (the flights are
+    solved at rtol ~1e-10, so 1e-4 keeps the Jacobian's error ~1e-6); ``ftol, xtol, gtol``: least_squares'
+    tolerances (xtol relative in x/x0); ``max_flights``: flights allowed, Jacobian ones included;
+    ``sigma_ratio_flag``, ``correlation_flag``: the ill-posed thresholds; ``rcond``: singular values of J
+    below rcond times the largest count as zero; ``chi2_floor``: stop once chi² is below it (a target
+    without noise: every residual is then < sqrt(chi2_floor) sigma and further flights change nothing)."""
+
+    diff_step: float = 1e-4
+    ftol: float = 1e-8
+    xtol: float = 1e-6
+    gtol: float = 1e-8
+    max_flights: int = 80
+    sigma_ratio_flag: float = 0.5
+    correlation_flag: float = 0.95
+    rcond: float = 1e-10
+    chi2_floor: float = 1e-6
+
+
+@dataclass(frozen=True)
+class CalibrationResult:
+    """A converged fit. Arrays follow ``keys`` (parameters) and ``targets``; residuals are normalised,
+    (simulated - measured) / sigma. ``sigma`` is 1-sigma from cov = (JᵀJ)⁻¹, not scaled by chi²/dof (inf
+    for a key the targets do not see); ``flags`` lists what makes the fit ill-posed (empty when none)."""
+
+    scenario: Scenario
+    start_scenario: Scenario
+    keys: tuple[str, ...]
+    start: np.ndarray
+    values: np.ndarray
+    sigma: np.ndarray
+    covariance: np.ndarray
+    correlation: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    targets: tuple[Target, ...]
+    target_sigma: np.ndarray
+    simulated_start: np.ndarray
+    simulated: np.ndarray
+    residuals_start: np.ndarray
+    residuals: np.ndarray
+    jacobian: np.ndarray
+    chi2: float
+    dof: int
+    flights: int
+    seconds: float
+    status: int
+    message: str
+    flags: tuple[dict, ...]
+    out: Path | None = None
+
+    @property
+    def chi2_start(self) -> float:
+        """chi² of the start scenario."""
+        return float(self.residuals_start @ self.residuals_start)
+
+    @property
+    def cost(self) -> float:
+        """least_squares' cost, chi² / 2."""
+        return 0.5 * self.chi2
+
+    def value(self, key: str) -> tuple[float, float]:
+        """(fitted value, 1-sigma) of one key."""
+        i = self.keys.index(key)
+        return float(self.values[i]), float(self.sigma[i])
+
+
+class _Flights:
+    """The residual function of least_squares: one flight per new point, remembered, counted, reported."""
+
+    def __init__(self, scenario, params, targets, settings, progress):
+        self.sc, self.params, self.targets, self.settings, self.progress = scenario, params, targets, settings, progress
+        self.scale = np.array([p.scale for p in params])
+        self.summary = any(tg.kind == "figure" for tg in targets)
+        self.sigmas = None
+        self.count, self.memo = 0, {}
+
+    def simulate(self, u):
+        key = tuple(np.asarray(u, dtype=float))
+        if key not in self.memo:
+            if self.count >= self.settings.max_flights:
+                raise CalibrationError(f"no convergence within max_flights = {self.settings.max_flights} flights")
+            start = time.perf_counter()
+            x = self.scale * np.asarray(u)
+            flight = Flight(apply(self.sc, self.params, x), summary=self.summary)
+            self.count += 1
+            if self.sigmas is None:
+                check_reachable(self.targets, flight.descent_duration_s, float(flight.altitude(0.0)[0]))
+                self.sigmas = effective_sigmas(self.targets, flight)
+            values = simulated(self.targets, flight)
+            r = residuals(self.targets, self.sigmas, values)
+            self.memo[key] = values, r
+            if self.progress:
+                shown = ", ".join(f"{p.key} = {v:.6g}" for p, v in zip(self.params, x))
+                print(f"calibrate: flight {self.count}: {shown}; cost {0.5 * float(r @ r):.6g} "
+                      f"({time.perf_counter() - start:.1f} s)", file=sys.stderr, flush=True)
+        return self.memo[key]
+
+    def __call__(self, u):
+        return self.simulate(u)[1]
+
+
+def calibrate(scenario=None, *, targets, fit, out=None, bounds=None, progress=True, overwrite=False,
+              settings: FitSettings = FitSettings()) -> CalibrationResult:
+    """Fit scenario keys to measured targets by weighted least squares on the 3-DoF.
+
+    ``scenario``: a Scenario, a TOML path or None (the packaged default); ``targets``: CSV path(s) or
+    Target objects; ``fit``: keys 'section.key' (a list or 'a,b'); ``bounds``: {key: (lower, upper)};
+    ``out``: a folder for calibrated.toml, fit.json and residuals.png (None: write nothing). Raises
+    InputError for bad input, CalibrationError when the fit does not converge. Progress (one line per
+    flight) goes to stderr unless ``progress`` is False; flags of an ill-posed fit always do."""
+    start_time = time.perf_counter()
+    sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+    given = not isinstance(targets, (str, Path)) and targets and all(isinstance(t, Target) for t in targets)
+    tgs = tuple(targets) if given else read_targets(targets)
+    params = parameters(sc, fit, bounds)
+    fun = _Flights(sc, params, tgs, settings, progress)
+    u0 = np.array([p.start / p.scale for p in params])
+    values0, r0 = fun.simulate(u0)
+    lower = np.array([p.lower for p in params])
+    upper = np.array([p.upper for p in params])
+    sol = least_squares(fun, u0, bounds=(lower / fun.scale, upper / fun.scale), method="trf", jac="2-point",
+                        diff_step=settings.diff_step, x_scale=np.ones_like(u0), ftol=settings.ftol,
+                        xtol=settings.xtol, gtol=settings.gtol, callback=_stop_below(settings.chi2_floor))
+    message = FLOOR_MESSAGE if sol.status == -2 else str(sol.message)
+    if sol.status <= 0 and sol.status != -2:
+        raise CalibrationError(f"no convergence after {fun.count} flights: {sol.message}")
+    x = fun.scale * sol.x
+    jac = sol.jac * (1.0 / fun.scale)                    # d r / d x, in the keys' units
+    cov, unseen = _covariance(jac, settings.rcond)
+    sigma = np.sqrt(np.diag(cov))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        corr = cov / np.outer(sigma, sigma)
+    corr[unseen, :] = corr[:, unseen] = np.nan
+    np.fill_diagonal(corr, 1.0)
+    values, r = fun.simulate(sol.x)
+    result = CalibrationResult(
+        scenario=apply(sc, params, x), start_scenario=sc, keys=tuple(p.key for p in params),
+        start=np.array([p.start for p in params]), values=x, sigma=sigma, covariance=cov, correlation=corr,
+        lower=lower, upper=upper, targets=tgs, target_sigma=fun.sigmas, simulated_start=values0,
+        simulated=values, residuals_start=r0, residuals=r, jacobian=jac, chi2=float(r @ r),
+        dof=len(tgs) - len(params), flights=fun.count, seconds=time.perf_counter() - start_time,
+        status=int(sol.status), message=message,
+        flags=_flags(params, x, sigma, corr, unseen, settings))
+    for flag in result.flags:
+        print(f"calibrate: ill-posed: {flag['text']}", file=sys.stderr, flush=True)
+    if out is not None:
+        from .writers import write_calibration
+        result = write_calibration(result, out, overwrite=overwrite)
+    return result
+
+
+FLOOR_MESSAGE = "chi² below FitSettings.chi2_floor: the targets are met far inside their sigma"
+
+
+def _stop_below(chi2_floor: float):
+    """least_squares callback: stop (status -2) once chi² = 2 cost falls below ``chi2_floor``."""
+    def callback(intermediate_result):
+        if 2.0 * intermediate_result.cost < chi2_floor:
+            raise StopIteration
+    return callback
+
+
+def _covariance(jac: np.ndarray, rcond: float):
+    """(JᵀJ)⁻¹ through the SVD of J, and which parameters lie in its null space (variance inf)."""
+    n = jac.shape[1]
+    _, s, vt = np.linalg.svd(jac, full_matrices=True)
+    s = np.concatenate([s, np.zeros(n - s.size)])
+    keep = s > rcond * s[0] if s[0] > 0.0 else np.zeros(n, bool)
+    cov = (vt[keep].T / s[keep] ** 2) @ vt[keep]
+    unseen = np.any(np.abs(vt[~keep]) > 1e-6, axis=0) if (~keep).any() else np.zeros(n, bool)
+    cov[unseen, :] = cov[:, unseen] = np.nan
+    cov[np.flatnonzero(unseen), np.flatnonzero(unseen)] = np.inf
+    return cov, unseen
+
+
+def _flags(params: tuple[Parameter, ...], x, sigma, corr, unseen, settings: FitSettings) -> tuple[dict, ...]:
+    """What makes the fit ill-posed: keys the targets do not see, sigma comparable to the value,
+    strong correlations, values on a bound."""
+    flags = []
+    if unseen.any():
+        keys = [p.key for p, u in zip(params, unseen) if u]
+        flags.append({"kind": "singular", "keys": keys,
+                      "text": f"JᵀJ is singular: the targets do not see {', '.join(keys)}"})
+    for p, v, s, u in zip(params, x, sigma, unseen):
+        ratio = s / abs(v) if v != 0.0 else s / p.scale
+        if not u and ratio > settings.sigma_ratio_flag:
+            flags.append({"kind": "unconstrained", "keys": [p.key],
+                          "text": f"{p.key}: sigma / |value| = {ratio:.3g} > {settings.sigma_ratio_flag:g} "
+                                  "(the targets barely constrain it)"})
+        if min(v - p.lower, p.upper - v) <= 1e-6 * p.scale:
+            flags.append({"kind": "at_bound", "keys": [p.key],
+                          "text": f"{p.key} = {v:.6g} is on its bound [{p.lower:g}, {p.upper:g}] "
+                                  "(its sigma does not describe a minimum)"})
+    for i in range(len(params)):
+        for j in range(i + 1, len(params)):
+            if abs(corr[i, j]) > settings.correlation_flag:
+                flags.append({"kind": "correlated", "keys": [params[i].key, params[j].key],
+                              "text": f"{params[i].key} and {params[j].key}: correlation {corr[i, j]:+.3f} "
+                                      f"(|rho| > {settings.correlation_flag:g})"})
+    return tuple(flags)

@@ -1,0 +1,118 @@
+"""The calibration's outputs: calibrated.toml, fit.json and residuals.png, one folder written atomically."""
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+
+from .. import __version__
+from ..io.dataset import _json_bytes
+from ..io.files import write_folder
+from ..scenario.loader import dump_toml, scenario_to_dict
+
+SCENARIO_FILE, FIT_FILE, PLOT_FILE = "calibrated.toml", "fit.json", "residuals.png"
+
+
+def write_calibration(result, out_dir, overwrite: bool = False):
+    """Write the three files into ``out_dir`` (complete or not at all); the result with ``out`` set."""
+    def fill(root: Path):
+        (root / SCENARIO_FILE).write_text(calibrated_toml(result), encoding="utf-8")
+        (root / FIT_FILE).write_bytes(_json_bytes(fit_record(result)))
+        plot_residuals(result, root / PLOT_FILE)
+    return dataclasses.replace(result, out=write_folder(out_dir, overwrite, fill))
+
+
+def _sources(result) -> str:
+    return ", ".join(sorted({Path(tg.file).name for tg in result.targets}))
+
+
+def _target_line(tg, sigma, sim, r) -> str:
+    unit = tg.unit
+    what = f" ({tg.label})" if tg.label and tg.label != tg.name else ""
+    return (f"{Path(tg.file).name} line {tg.row}: {tg.name} = {tg.value:.7g} ± {sigma:.4g} {unit}{what}; "
+            f"fitted {sim:.7g}, residual {r:+.3f} sigma")
+
+
+def header_lines(result) -> list[str]:
+    """The calibration record that heads calibrated.toml (without the comment marks)."""
+    lines = [f"Calibrated by hsds calibrate (hsds-mj {__version__}) from {result.start_scenario.source}",
+             f"weighted least squares on the 3-DoF (scipy least_squares, trf): {result.flights} flights, "
+             f"{result.seconds:.0f} s; {result.message}",
+             "", "Targets (measured ± 1 sigma; the fitted flight; normalised residual):"]
+    lines += ["  " + _target_line(tg, s, v, r) for tg, s, v, r in
+              zip(result.targets, result.target_sigma, result.simulated, result.residuals)]
+    lines += ["", "Fitted keys (value ± 1 sigma from the Jacobian, cov = (JᵀJ)⁻¹, not scaled by chi²/dof):"]
+    lines += [f"  {k} = {v:.6g} ± {s:.3g} (start {x0:.6g}, bounds [{lo:.6g}, {hi:.6g}])" for k, v, s, x0, lo, hi in
+              zip(result.keys, result.values, result.sigma, result.start, result.lower, result.upper)]
+    pairs = [(i, j) for i in range(len(result.keys)) for j in range(i + 1, len(result.keys))]
+    if pairs:
+        lines += ["", "Correlations:"]
+        lines += [f"  {result.keys[i]}, {result.keys[j]}: {result.correlation[i, j]:+.3f}" for i, j in pairs]
+    lines += ["", f"chi² = {result.chi2:.4g} for {result.dof} degrees of freedom "
+                  f"({len(result.targets)} targets, {len(result.keys)} keys)"]
+    lines += ["Ill-posed: " + f["text"] for f in result.flags] or ["Flags: none (every key constrained)"]
+    return lines
+
+
+def calibrated_toml(result) -> str:
+    """The calibrated scenario as TOML (the loader's writer), headed by the calibration record; each
+    fitted key carries '± sigma, calibrated to FILE' as a trailing comment."""
+    fitted = {k: (v, s) for k, v, s in zip(result.keys, result.values, result.sigma)}
+    body, section = [], ""
+    for line in dump_toml(scenario_to_dict(result.scenario)).splitlines():
+        if line.startswith("["):
+            section = line.strip("[]")
+        key = f"{section}.{line.partition(' = ')[0]}"
+        if " = " in line and key in fitted:
+            line += f"  # ± {fitted[key][1]:.3g}, calibrated to {_sources(result)}"
+        body.append(line)
+    head = [f"# {line}".rstrip() for line in header_lines(result)]
+    return "\n".join(head + [""] + body) + "\n"
+
+
+def fit_record(result) -> dict:
+    """fit.json: start and fitted values, sigma, correlations, residuals per target, cost, flights, flags."""
+    return {
+        "keys": list(result.keys),
+        "start": dict(zip(result.keys, result.start)), "value": dict(zip(result.keys, result.values)),
+        "sigma": dict(zip(result.keys, result.sigma)),
+        "bounds": {k: [lo, hi] for k, lo, hi in zip(result.keys, result.lower, result.upper)},
+        "correlation": result.correlation, "covariance": result.covariance,
+        "sigma_method": "cov = (J^T J)^-1 of the normalised residuals, not scaled by chi2/dof",
+        "targets": [{"file": tg.file, "line": tg.row, "kind": tg.kind, "name": tg.name, "what": tg.label,
+                     "unit": tg.unit, "measured": tg.value, "sigma": s, "simulated_start": v0, "simulated": v,
+                     "residual_start": r0, "residual": r}
+                    for tg, s, v0, v, r0, r in zip(result.targets, result.target_sigma, result.simulated_start,
+                                                   result.simulated, result.residuals_start, result.residuals)],
+        "chi2": result.chi2, "cost": result.cost, "dof": result.dof,
+        "chi2_start": result.chi2_start,
+        "flights": result.flights, "seconds": result.seconds, "status": result.status, "message": result.message,
+        "flags": list(result.flags), "engine": "3dof", "start_scenario": result.start_scenario.source,
+    }
+
+
+def plot_residuals(result, path: Path):
+    """Normalised residual of each target, start and fitted, with the ±1 and ±2 sigma bands."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    n = len(result.targets)
+    fig = Figure(figsize=(max(6.0, 0.5 * n + 3.0), 4.0), dpi=100)
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot()
+    i = np.arange(n)
+    ax.axhspan(-2, 2, color="0.92")
+    ax.axhspan(-1, 1, color="0.82")
+    ax.plot(i, result.residuals_start, "o", mfc="none", label="start")
+    ax.plot(i, result.residuals, "s", label="fitted")
+    ax.axhline(0.0, color="k", lw=0.6)
+    if n <= 30:
+        ax.set_xticks(i, [tg.name for tg in result.targets], rotation=30, ha="right", fontsize=8)
+    else:
+        ax.set_xlabel("target (file order)")
+    ax.set_ylabel("(simulated - measured) / sigma")
+    ax.set_title(f"calibration of {', '.join(result.keys)}: chi² {result.chi2_start:.3g} "
+                 f"-> {result.chi2:.3g}", fontsize=9)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path)

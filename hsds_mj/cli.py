@@ -213,18 +213,25 @@ def _floats(text, key, n):
     return values
 
 
+def _named_floats(items, flag, n, allowed) -> dict:
+    """{NAME: n floats} from repeated NAME=X[,Y] options."""
+    out = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        if not sep:
+            raise InputError("<command line>", flag, item, allowed)
+        out[name.strip()] = _floats(value, f"{flag} {name.strip()}", n)
+    return out
+
+
 def _cmd_touchdown(a):
     import math
 
     from .flight6dof.touchdown import touchdown
     from .io.files import write_atomic
     from .scenario import load_scenario
-    params = {}
-    for item in a.param:
-        name, sep, value = item.partition("=")
-        if not sep:
-            raise InputError("<command line>", "--param", item, "NAME=VALUE, NAME a soil-law parameter")
-        params[name.strip()] = _floats(value, f"--param {name.strip()}", 1)[0]
+    params = {k: v[0] for k, v in
+              _named_floats(a.param, "--param", 1, "NAME=VALUE, NAME a soil-law parameter").items()}
     if a.from_flight:
         for flag in ("speed_m_s", "drift_m_s", "tilt_deg", "tilt_azimuth_deg", "spin_rpm", "mass_kg"):
             if getattr(a, flag) is not None:
@@ -265,12 +272,7 @@ def _cmd_render(a):
 
 def _cmd_calibrate(a):
     from .calibration import calibrate
-    bounds = {}
-    for item in a.bound:
-        key, sep, values = item.partition("=")
-        if not sep:
-            raise InputError("<command line>", "--bound", item, "KEY=LO,HI with KEY a fitted key")
-        bounds[key.strip()] = _floats(values, f"--bound {key.strip()}", 2)
+    bounds = _named_floats(a.bound, "--bound", 2, "KEY=LO,HI with KEY a fitted key")
     res = calibrate(a.scenario, targets=a.target.split(","), fit=a.fit, out=a.out, bounds=bounds,
                     progress=not a.quiet, overwrite=a.overwrite)
     for key, x0, v, s in zip(res.keys, res.start, res.values, res.sigma):
@@ -285,8 +287,9 @@ def _cmd_campaign(a):
     return cli_campaign(a)
 
 
-COMMANDS = {"calibrate": _cmd_calibrate, "campaign": _cmd_campaign, "render": _cmd_render, "generate": _cmd_generate, "simulate": _cmd_simulate, "atmosphere": _cmd_atmosphere,
+COMMANDS = {"campaign": _cmd_campaign, "render": _cmd_render, "generate": _cmd_generate, "simulate": _cmd_simulate, "atmosphere": _cmd_atmosphere,
             "tune-impact": _cmd_tune_impact, "touchdown": _cmd_touchdown, "validate": _cmd_validate, "reconstruct": _cmd_reconstruct}
+COMMANDS["calibrate"] = _cmd_calibrate
 
 
 def main(argv=None) -> int:

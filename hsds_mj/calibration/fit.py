@@ -18,14 +18,17 @@ from .targets import Target, check_reachable, read_targets
 
 @dataclass(frozen=True)
 class FitSettings:
-    """Solver and flag settings. ``diff_step``: finite-difference step relative to x/x0 (the flights are
-    solved at rtol ~1e-10, so 1e-4 keeps the Jacobian's error ~1e-6); ``ftol, xtol, gtol``: least_squares'
+    """Solver and flag settings. ``diff_step``: forward-difference step in x/x0. The flights' outputs
+    carry solver noise of ~1e-8 relative (adaptive steps at rtol 1e-10: ~4e-4 s on the touchdown time); 1e-3
+    keeps it below 1e-3 of a step's effect for a key the targets see, and small enough that a key they
+    barely see is not made to look constrained by the noise (1e-4 did that to vehicle.pilot_cd);
+    ``ftol, xtol, gtol``: least_squares'
     tolerances (xtol relative in x/x0); ``max_flights``: flights allowed, Jacobian ones included;
     ``sigma_ratio_flag``, ``correlation_flag``: the ill-posed thresholds; ``rcond``: singular values of J
     below rcond times the largest count as zero; ``chi2_floor``: stop once chi² is below it (a target
     without noise: every residual is then < sqrt(chi2_floor) sigma and further flights change nothing)."""
 
-    diff_step: float = 1e-4
+    diff_step: float = 1e-3
     ftol: float = 1e-8
     xtol: float = 1e-6
     gtol: float = 1e-8

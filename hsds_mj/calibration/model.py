@@ -60,7 +60,8 @@ def parameters(scenario: Scenario, fit, bounds=None) -> tuple[Parameter, ...]:
         for b in (lower, upper):
             scenario_with(scenario, **{key: b})
         if not lower <= x0 <= upper or lower >= upper:
-            raise InputError(scenario.source, key, x0, f"a start value inside bounds lower < upper, got [{lower:g}, {upper:g}]")
+            raise InputError(scenario.source, key, x0,
+                             f"a start value inside bounds lower < upper, got [{lower:g}, {upper:g}]")
         out.append(Parameter(key, x0, lower, upper, abs(x0) if x0 != 0.0 else 1.0))
     return tuple(out)
 

@@ -90,7 +90,8 @@ def _read_one(path: Path) -> list[Target]:
     elif all(c in columns for c in FIGURE_COLUMNS):
         kind = FIGURE_COLUMNS
     else:
-        best = max((TIMING_COLUMNS, PROFILE_COLUMNS, FIGURE_COLUMNS), key=lambda k: sum(c in columns for c in k) - len(k) / 10)
+        kinds = (TIMING_COLUMNS, PROFILE_COLUMNS, FIGURE_COLUMNS)
+        best = max(kinds, key=lambda k: sum(c in columns for c in k) - len(k) / 10)   # most found, fewest missing
         missing = next(c for c in best if c not in columns)
         raise InputError(path, missing, "<missing>", _KINDS)
     if not rows:

@@ -93,7 +93,7 @@ def fit_record(result) -> dict:
 
 
 def plot_residuals(result, path: Path):
-    """Normalised residual of each target, start and fitted, with the ±1 and ±2 sigma bands."""
+    """Normalised residual of each target, start and fitted, with the ±1 and ±2 sigma bands (symlog axis)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
     n = len(result.targets)
@@ -110,6 +110,7 @@ def plot_residuals(result, path: Path):
         ax.set_xticks(i, [tg.name for tg in result.targets], rotation=30, ha="right", fontsize=8)
     else:
         ax.set_xlabel("target (file order)")
+    ax.set_yscale("symlog", linthresh=3.0)              # linear within ±3 sigma, logarithmic beyond
     ax.set_ylabel("(simulated - measured) / sigma")
     ax.set_title(f"calibration of {', '.join(result.keys)}: chi² {result.chi2_start:.3g} "
                  f"-> {result.chi2:.3g}", fontsize=9)

@@ -1,0 +1,54 @@
+"""Times a calibration of the canopy drag (main and stabiliser Cd, started 15 % off) to the four timing
+points of the default scenario's own flight, and prints flights per fit, seconds per fit and per flight,
+and the ratio of the fit to one flight, all measured in this run.
+
+    python benchmarks/bench_calibrate.py [--targets FILE.csv] [--fit KEY,KEY]
+
+With --targets (e.g. shared/data/flight/huygens_descent_timing.csv) it fits the default scenario to
+that file instead, from its own values.
+"""
+import argparse
+import tempfile
+import time
+from pathlib import Path
+
+import hsds_mj
+from hsds_mj.calibration.model import Flight
+from hsds_mj.scenario import load_scenario, scenario_with
+
+HEADER = "time_from_t0_s,altitude_m,sigma_time_s,sigma_altitude_m,what\n"
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--targets", default=None)
+    ap.add_argument("--fit", default="vehicle.main_cd,vehicle.stabiliser_cd")
+    a = ap.parse_args()
+    sc = load_scenario()
+    keys = a.fit.split(",")
+    t = time.perf_counter()
+    flight = Flight(sc)
+    one = time.perf_counter() - t
+    with tempfile.TemporaryDirectory() as tmp:
+        targets = a.targets
+        start = sc
+        if targets is None:
+            targets = Path(tmp) / "points.csv"
+            targets.write_text(HEADER + f"900,{float(flight.altitude(900.0)[0])!r},,300,main release\n"
+                               f"{flight.crossing(60e3)!r},60000,5,,60 km\n{flight.crossing(20e3)!r},20000,5,,20 km\n"
+                               f"{flight.descent_duration_s!r},0,1,,touchdown\n")
+            start = scenario_with(sc, **{k: getattr(sc.vehicle, k.split(".")[1]) * f
+                                         for k, f in zip(keys, (1.15, 0.85, 1.15, 0.85))})
+        t = time.perf_counter()
+        res = hsds_mj.calibrate(start, targets=targets, fit=keys, progress=False)
+        fit = time.perf_counter() - t
+    print(f"one 3-DoF flight (dense output, no table): {one:.2f} s")
+    print(f"fit of {', '.join(keys)} to {len(res.targets)} targets: {res.flights} flights, {fit:.1f} s, "
+          f"{fit / res.flights:.2f} s per flight ({fit / res.flights / one:.2f}x the single flight), "
+          f"fit / one flight = {fit / one:.1f}; chi² {res.chi2_start:.4g} -> {res.chi2:.4g}; {res.message}")
+    for key, x0, v, s in zip(res.keys, res.start, res.values, res.sigma):
+        print(f"  {key}: {x0:.6g} -> {v:.6g} ± {s:.3g}")
+
+
+if __name__ == "__main__":
+    main()

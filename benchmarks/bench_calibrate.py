@@ -47,7 +47,9 @@ def main():
           f"{fit / res.flights:.2f} s per flight ({fit / res.flights / one:.2f}x the single flight), "
           f"fit / one flight = {fit / one:.1f}; chi² {res.chi2_start:.4g} -> {res.chi2:.4g}; {res.message}")
     for key, x0, v, s in zip(res.keys, res.start, res.values, res.sigma):
-        print(f"  {key}: {x0:.6g} -> {v:.6g} ± {s:.3g}")
+        true = getattr(sc.vehicle, key.split(".")[1]) if key.startswith("vehicle.") else float("nan")
+        print(f"  {key}: start {x0:.6g} -> {v:.9g} ± {s:.3g} (the scenario's {true:.6g}: "
+              f"{(v - true) / s:+.2g} sigma)")
 
 
 if __name__ == "__main__":

@@ -109,6 +109,8 @@ def _parser() -> argparse.ArgumentParser:
                    help="bounds of a fitted key, repeatable (default: its allowed range within start ± 50 %%)")
     p.add_argument("--out", required=True, help="folder for calibrated.toml, fit.json and residuals.png")
     p.add_argument("--overwrite", action="store_true")
+    p.add_argument("--calibrated-to", default=None, metavar="TEXT",
+                   help="the source named beside each fitted key (default: the target files' names)")
     p.add_argument("--quiet", action="store_true", help="no per-flight progress on stderr")
     from .campaign.runner import add_campaign_parser
     add_campaign_parser(sub)
@@ -274,7 +276,7 @@ def _cmd_calibrate(a):
     from .calibration import calibrate
     bounds = _named_floats(a.bound, "--bound", 2, "KEY=LO,HI with KEY a fitted key")
     res = calibrate(a.scenario, targets=a.target.split(","), fit=a.fit, out=a.out, bounds=bounds,
-                    progress=not a.quiet, overwrite=a.overwrite)
+                    progress=not a.quiet, overwrite=a.overwrite, calibrated_to=a.calibrated_to)
     for key, x0, v, s in zip(res.keys, res.start, res.values, res.sigma):
         print(f"{key:32s} {x0:.6g} -> {v:.6g} ± {s:.3g}")
     print(f"chi² {res.chi2_start:.4g} -> {res.chi2:.4g} for {res.dof} dof, {res.flights} flights, "

@@ -68,9 +68,12 @@ def test_round_trip_recovers_the_true_drag(fit4):
 
 @pytest.mark.slow
 def test_sigma_shrinks_as_points_are_added(fit4, points):
-    fit2 = hsds_mj.calibrate(fit4.scenario, targets=points["two"], fit=list(TRUE), progress=False)
+    fit2 = hsds_mj.calibrate(fit4.scenario, targets=points["two"], fit=list(TRUE), progress=False,
+                             out=fit4.out.parent / "two", calibrated_to="A's timer and touchdown")
     assert np.all(fit4.sigma < fit2.sigma), (fit4.sigma, fit2.sigma)
     assert np.all(np.abs(fit2.values - list(TRUE.values())) < fit2.sigma)
+    assert "main_cd = " in (text := (fit2.out / "calibrated.toml").read_text())
+    assert "calibrated to A's timer and touchdown" in text
 
 
 @pytest.mark.slow
@@ -156,6 +159,16 @@ def test_cli_bad_key_exits_2_with_one_line(points, tmp_path, capsys):
     err = capsys.readouterr().err.strip()
     assert rc == 2 and "\n" not in err and "winds.model" in err and "real-valued" in err
     assert not (tmp_path / "o").exists()
+
+
+def test_an_existing_out_folder_is_refused_before_any_flight(tmp_path):
+    targets = _write(tmp_path / "t.csv", HEADER + "900,110870,0.5,300,main release\n")
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "keep.txt").write_text("not ours")
+    with pytest.raises(InputError, match="out_dir"):
+        hsds_mj.calibrate(None, targets=targets, fit="vehicle.main_cd", out=out)
+    assert (out / "keep.txt").read_text() == "not ours"
 
 
 @pytest.mark.slow

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import least_squares
 
-from ..errors import CalibrationError
+from ..errors import CalibrationError, InputError
 from ..scenario import load_scenario
 from ..scenario.schema import Scenario
 from .model import Flight, Parameter, apply, effective_sigmas, parameters, residuals, simulated
@@ -43,7 +43,8 @@ class FitSettings:
 class CalibrationResult:
     """A converged fit. Arrays follow ``keys`` (parameters) and ``targets``; residuals are normalised,
     (simulated - measured) / sigma. ``sigma`` is 1-sigma from cov = (JᵀJ)⁻¹, not scaled by chi²/dof (inf
-    for a key the targets do not see); ``flags`` lists what makes the fit ill-posed (empty when none)."""
+    for a key the targets do not see); ``flags`` lists what makes the fit ill-posed (empty when none);
+    ``status`` is least_squares' (-2: stopped below ``FitSettings.chi2_floor``)."""
 
     scenario: Scenario
     start_scenario: Scenario
@@ -69,6 +70,7 @@ class CalibrationResult:
     status: int
     message: str
     flags: tuple[dict, ...]
+    calibrated_to: str
     out: Path | None = None
 
     @property
@@ -123,12 +125,13 @@ class _Flights:
 
 
 def calibrate(scenario=None, *, targets, fit, out=None, bounds=None, progress=True, overwrite=False,
-              settings: FitSettings = FitSettings()) -> CalibrationResult:
+              calibrated_to: str | None = None, settings: FitSettings = FitSettings()) -> CalibrationResult:
     """Fit scenario keys to measured targets by weighted least squares on the 3-DoF.
 
     ``scenario``: a Scenario, a TOML path or None (the packaged default); ``targets``: CSV path(s) or
     Target objects; ``fit``: keys 'section.key' (a list or 'a,b'); ``bounds``: {key: (lower, upper)};
-    ``out``: a folder for calibrated.toml, fit.json and residuals.png (None: write nothing). Raises
+    ``out``: a folder for calibrated.toml, fit.json and residuals.png (None: write nothing);
+    ``calibrated_to``: the source named beside each fitted key (default: the target files' names). Raises
     InputError for bad input, CalibrationError when the fit does not converge. Progress (one line per
     flight) goes to stderr unless ``progress`` is False; flags of an ill-posed fit always do."""
     start_time = time.perf_counter()
@@ -136,6 +139,11 @@ def calibrate(scenario=None, *, targets, fit, out=None, bounds=None, progress=Tr
     given = not isinstance(targets, (str, Path)) and targets and all(isinstance(t, Target) for t in targets)
     tgs = tuple(targets) if given else read_targets(targets)
     params = parameters(sc, fit, bounds)
+    if out is not None and not overwrite and Path(out).exists() and not (Path(out).is_dir() and
+                                                                         not any(Path(out).iterdir())):
+        # write_folder refuses it too, but only after the flights
+        raise InputError(Path(out), "out_dir", str(out), "a folder that does not exist yet or is empty "
+                         "(or overwrite=True, --overwrite)")
     fun = _Flights(sc, params, tgs, settings, progress)
     u0 = np.array([p.start / p.scale for p in params])
     values0, r0 = fun.simulate(u0)
@@ -163,7 +171,8 @@ def calibrate(scenario=None, *, targets, fit, out=None, bounds=None, progress=Tr
         simulated=values, residuals_start=r0, residuals=r, jacobian=jac, chi2=float(r @ r),
         dof=len(tgs) - len(params), flights=fun.count, seconds=time.perf_counter() - start_time,
         status=int(sol.status), message=message,
-        flags=_flags(params, x, sigma, corr, unseen, settings))
+        flags=_flags(params, x, sigma, corr, unseen, settings),
+        calibrated_to=calibrated_to or ", ".join(sorted({Path(tg.file).name for tg in tgs})))
     for flag in result.flags:
         print(f"calibrate: ill-posed: {flag['text']}", file=sys.stderr, flush=True)
     if out is not None:

@@ -23,13 +23,9 @@ def write_calibration(result, out_dir, overwrite: bool = False):
     return dataclasses.replace(result, out=write_folder(out_dir, overwrite, fill))
 
 
-def _sources(result) -> str:
-    return ", ".join(sorted({Path(tg.file).name for tg in result.targets}))
-
-
 def _target_line(tg, sigma, sim, r) -> str:
     unit = tg.unit
-    what = f" ({tg.label})" if tg.label and tg.label != tg.name else ""
+    what = f" [{tg.label}]" if tg.label and tg.label != tg.name else ""
     return (f"{Path(tg.file).name} line {tg.row}: {tg.name} = {tg.value:.7g} ± {sigma:.4g} {unit}{what}; "
             f"fitted {sim:.7g}, residual {r:+.3f} sigma")
 
@@ -65,7 +61,7 @@ def calibrated_toml(result) -> str:
             section = line.strip("[]")
         key = f"{section}.{line.partition(' = ')[0]}"
         if " = " in line and key in fitted:
-            line += f"  # ± {fitted[key][1]:.3g}, calibrated to {_sources(result)}"
+            line += f"  # ± {fitted[key][1]:.3g}, calibrated to {result.calibrated_to}"
         body.append(line)
     head = [f"# {line}".rstrip() for line in header_lines(result)]
     return "\n".join(head + [""] + body) + "\n"
@@ -89,6 +85,7 @@ def fit_record(result) -> dict:
         "chi2_start": result.chi2_start,
         "flights": result.flights, "seconds": result.seconds, "status": result.status, "message": result.message,
         "flags": list(result.flags), "engine": "3dof", "start_scenario": result.start_scenario.source,
+        "calibrated_to": result.calibrated_to,
     }
 
 

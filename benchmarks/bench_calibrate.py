@@ -8,6 +8,7 @@ With --targets (e.g. shared/data/flight/huygens_descent_timing.csv) it fits the 
 that file instead, from its own values.
 """
 import argparse
+import statistics
 import tempfile
 import time
 from pathlib import Path
@@ -26,9 +27,13 @@ def main():
     a = ap.parse_args()
     sc = load_scenario()
     keys = a.fit.split(",")
-    t = time.perf_counter()
-    flight = Flight(sc)
-    one = time.perf_counter() - t
+    Flight(sc)                                          # warm caches (tables, imports)
+    times = []
+    for _ in range(3):                                  # the median of three: the cores may be shared
+        t = time.perf_counter()
+        flight = Flight(sc)
+        times.append(time.perf_counter() - t)
+    one = statistics.median(times)
     with tempfile.TemporaryDirectory() as tmp:
         targets = a.targets
         start = sc
@@ -42,7 +47,7 @@ def main():
         t = time.perf_counter()
         res = hsds_mj.calibrate(start, targets=targets, fit=keys, progress=False)
         fit = time.perf_counter() - t
-    print(f"one 3-DoF flight (dense output, no table): {one:.2f} s")
+    print(f"one 3-DoF flight (dense output, no table): {one:.2f} s (median of {', '.join(f'{x:.2f}' for x in times)})")
     print(f"fit of {', '.join(keys)} to {len(res.targets)} targets: {res.flights} flights, {fit:.1f} s, "
           f"{fit / res.flights:.2f} s per flight ({fit / res.flights / one:.2f}x the single flight), "
           f"fit / one flight = {fit / one:.1f}; chi² {res.chi2_start:.4g} -> {res.chi2:.4g}; {res.message}")

@@ -78,8 +78,9 @@ def test_sigma_shrinks_as_points_are_added(fit4, points):
 
 @pytest.mark.slow
 def test_a_key_the_points_cannot_see_is_flagged(scenario_a, points):
-    pilot = hsds_mj.calibrate(scenario_with(scenario_a, **{"vehicle.pilot_cd": 0.5 * 1.15}), targets=points["four"],
-                              fit="vehicle.pilot_cd", progress=False)
+    # the sigma comes from the Jacobian, whatever the start: start at A (2 flights; 15 % off takes ~16,
+    # the noisy derivative of a key this weak converging slowly)
+    pilot = hsds_mj.calibrate(scenario_a, targets=points["four"], fit="vehicle.pilot_cd", progress=False)
     assert pilot.sigma[0] > 0.5 * pilot.values[0]
     assert "unconstrained" in [f["kind"] for f in pilot.flags]
     waves = hsds_mj.calibrate(scenario_a, targets=points["four"], fit="atmosphere.gravity_wave_wavelength_m",

@@ -10,7 +10,7 @@ import json
 import sys
 from pathlib import Path
 
-from .errors import InputError, SimulationError
+from .errors import CalibrationError, InputError, SimulationError
 
 
 def _scenario_arg(p):
@@ -100,6 +100,18 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("dir", help="dataset folder")
     p.add_argument("--out", required=True, help="folder for trajectory.csv, comparison.json and plots")
     p.add_argument("--aoa", action="store_true", help="also try to retrieve the entry angle of attack")
+    p = sub.add_parser("calibrate", help="fit scenario keys to measured targets (3-DoF weighted least squares)")
+    _scenario_arg(p)
+    p.add_argument("--target", required=True, help="target CSV(s), comma-separated: timing points, a profile "
+                                                   "or summary figures (docs/calibration.md)")
+    p.add_argument("--fit", required=True, help="scenario keys to fit, comma-separated (e.g. vehicle.main_cd)")
+    p.add_argument("--bound", action="append", default=[], metavar="KEY=LO,HI",
+                   help="bounds of a fitted key, repeatable (default: its allowed range within start ± 50 %%)")
+    p.add_argument("--out", required=True, help="folder for calibrated.toml, fit.json and residuals.png")
+    p.add_argument("--overwrite", action="store_true")
+    p.add_argument("--calibrated-to", default=None, metavar="TEXT",
+                   help="the source named beside each fitted key (default: the target files' names)")
+    p.add_argument("--quiet", action="store_true", help="no per-flight progress on stderr")
     from .campaign.runner import add_campaign_parser
     add_campaign_parser(sub)
     return ap
@@ -203,18 +215,25 @@ def _floats(text, key, n):
     return values
 
 
+def _named_floats(items, flag, n, allowed) -> dict:
+    """{NAME: n floats} from repeated NAME=X[,Y] options."""
+    out = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        if not sep:
+            raise InputError("<command line>", flag, item, allowed)
+        out[name.strip()] = _floats(value, f"{flag} {name.strip()}", n)
+    return out
+
+
 def _cmd_touchdown(a):
     import math
 
     from .flight6dof.touchdown import touchdown
     from .io.files import write_atomic
     from .scenario import load_scenario
-    params = {}
-    for item in a.param:
-        name, sep, value = item.partition("=")
-        if not sep:
-            raise InputError("<command line>", "--param", item, "NAME=VALUE, NAME a soil-law parameter")
-        params[name.strip()] = _floats(value, f"--param {name.strip()}", 1)[0]
+    params = {k: v[0] for k, v in
+              _named_floats(a.param, "--param", 1, "NAME=VALUE, NAME a soil-law parameter").items()}
     if a.from_flight:
         for flag in ("speed_m_s", "drift_m_s", "tilt_deg", "tilt_azimuth_deg", "spin_rpm", "mass_kg"):
             if getattr(a, flag) is not None:
@@ -253,6 +272,18 @@ def _cmd_render(a):
     return 0
 
 
+def _cmd_calibrate(a):
+    from .calibration import calibrate
+    bounds = _named_floats(a.bound, "--bound", 2, "KEY=LO,HI with KEY a fitted key")
+    res = calibrate(a.scenario, targets=a.target.split(","), fit=a.fit, out=a.out, bounds=bounds,
+                    progress=not a.quiet, overwrite=a.overwrite, calibrated_to=a.calibrated_to)
+    for key, x0, v, s in zip(res.keys, res.start, res.values, res.sigma):
+        print(f"{key:32s} {x0:.6g} -> {v:.6g} ± {s:.3g}")
+    print(f"chi² {res.chi2_start:.4g} -> {res.chi2:.4g} for {res.dof} dof, {res.flights} flights, "
+          f"{res.seconds:.0f} s; {len(res.flags)} flag(s); written to {res.out}")
+    return 0
+
+
 def _cmd_campaign(a):
     from .campaign import cli_campaign
     return cli_campaign(a)
@@ -260,6 +291,7 @@ def _cmd_campaign(a):
 
 COMMANDS = {"campaign": _cmd_campaign, "render": _cmd_render, "generate": _cmd_generate, "simulate": _cmd_simulate, "atmosphere": _cmd_atmosphere,
             "tune-impact": _cmd_tune_impact, "touchdown": _cmd_touchdown, "validate": _cmd_validate, "reconstruct": _cmd_reconstruct}
+COMMANDS["calibrate"] = _cmd_calibrate
 
 
 def main(argv=None) -> int:
@@ -269,7 +301,7 @@ def main(argv=None) -> int:
     except InputError as exc:
         print(f"hsds {args.command}: error: {exc}", file=sys.stderr)
         return 2
-    except SimulationError as exc:
+    except (SimulationError, CalibrationError) as exc:
         print(f"hsds {args.command}: {exc}", file=sys.stderr)
         return 1
 

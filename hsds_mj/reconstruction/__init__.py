@@ -38,6 +38,8 @@ MERGE_TOLERANCE = np.array([10.0, 10.0, 10.0, 0.01, 0.01, 0.01])
 #: Events that change the canopy configuration (a new ballistic factor after each) and events whose
 #: transients the drag law does not follow (the measured deceleration is used within EVENT_WINDOW_S).
 CONFIG_EVENTS = ("front_shield_release", "main_release")
+#: Longest stretch of one ballistic factor [s] (None: one per configuration).
+BETA_SEGMENT_S = None
 MASK_EVENTS = ("front_shield_release", "main_release", "stabiliser_inflated")
 #: Descent deceleration: a sensor sample weighing under this fraction of the best at its epoch is left
 #: out (E: the X piezo under the canopy, 1/120 of the servo's weight, improves the sigma by 0.4 % but its
@@ -71,6 +73,18 @@ def _per_node(acc: pd.DataFrame, grid):
     s = np.interp(grid, t, acc["sigma_m_s2"].to_numpy())
     gap = (t[i] - t[i - 1] > MAX_SAMPLE_GAP_S) | (grid < t[0]) | (grid > t[-1])
     return np.where(gap, np.nan, a), np.where(gap, np.nan, s)
+
+
+def _beta_segments(grid, config_epochs):
+    """Index of the ballistic factor at each node: one per canopy configuration, each split into
+    segments of at most BETA_SEGMENT_S."""
+    bounds = np.sort(np.asarray(config_epochs, float))
+    edges = np.concatenate(([grid[0]], bounds[(bounds > grid[0]) & (bounds < grid[-1])], [grid[-1] + 1.0]))
+    cuts = []
+    for a, b in zip(edges[:-1], edges[1:]):
+        n = max(1, int(math.ceil((b - a) / BETA_SEGMENT_S))) if BETA_SEGMENT_S else 1
+        cuts += list(a + (b - a) * np.arange(1, n) / n) + [b]
+    return np.unique(np.searchsorted(np.array(cuts[:-1]), grid), return_inverse=True)[1]
 
 
 def reconstruct_dataset(directory) -> tuple[pd.DataFrame, dict]:
@@ -109,8 +123,7 @@ def reconstruct_dataset(directory) -> tuple[pd.DataFrame, dict]:
     event_mask = np.zeros(len(grid), bool)
     for e in marks:
         event_mask |= np.abs(grid - e) < merge.EVENT_WINDOW_S
-    config = np.searchsorted(np.sort([ev[k] for k in CONFIG_EVENTS if k in ev]), grid)
-    config = np.unique(config, return_inverse=True)[1]
+    config = _beta_segments(grid, [ev[k] for k in CONFIG_EVENTS if k in ev])
     tg = temp_fn(grid)
     xcg, xag = xch4_fn(grid), xar_fn(grid)
     u_wind = np.interp(grid, dwe["et_s"], dwe["value"])

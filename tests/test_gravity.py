@@ -71,8 +71,9 @@ def test_j3_breaks_north_south_symmetry():
     assert abs(sym[0, 2]) == pytest.approx(abs(sym[1, 2]), rel=1e-14)
 
 
-def test_scalar_version_compiles_with_numba_and_agrees():
-    fast = numba.njit(gravity_accel_xyz)
+def test_scalar_kernel_is_compiled_and_agrees_with_the_array_form():
+    assert isinstance(gravity_accel_xyz, numba.core.registry.CPUDispatcher)
     for r in POINTS_M:
-        np.testing.assert_allclose(fast(*r), gravity_accel(r), rtol=1e-14)
-        np.testing.assert_allclose(fast(r[0], r[1], r[2], 0.0, 0.0), gravity_accel(r, j2=0.0, j3=0.0), rtol=1e-14)
+        np.testing.assert_allclose(gravity_accel_xyz(*r), gravity_accel(r), rtol=1e-14)
+        np.testing.assert_allclose(gravity_accel_xyz(r[0], r[1], r[2], 0.0, 0.0), gravity_accel(r, j2=0.0, j3=0.0),
+                                   rtol=1e-14)

@@ -1,32 +1,17 @@
-"""Zonal (J2, J3) gravity of Titan in the body-fixed frame (z = spin axis), referred to R_TITAN_M (ENV §1).
+"""Titan's zonal (J2, J3) gravity field for the object layer: the acceleration of
+:mod:`hsds_mj.physics.gravity` (its one home) on arrays of positions, and the potential it derives from.
 
-U = −GM/r [1 − J2 (R/r)² P2(sin φ) − J3 (R/r)³ P3(sin φ)], a = −∇U. Gravitation only: no centrifugal
-term (that belongs to the rotating-frame equations of motion) and no Saturn tide (≤ 1e-4 g, ENV §3).
+U = −GM/r [1 − J2 (R/r)² P2(sin φ) − J3 (R/r)³ P3(sin φ)], a = −∇U (ENV §1).
 """
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from hsds_mj.constants import GM_TITAN_M3_S2, J2_TITAN, J3_TITAN, R_TITAN_M
+from hsds_mj.physics.gravity import gravity_accel_xyz
 
-
-def gravity_accel_xyz(x, y, z, j2=J2_TITAN, j3=J3_TITAN):
-    """Gravitational acceleration (ax, ay, az) [m/s²] at body-fixed (x, y, z) [m].
-
-    Plain arithmetic only, so it compiles under ``numba.njit`` and also works elementwise on numpy arrays.
-    Per zonal term n: a_n = GM J_n R^n / r^(n+2) [((n+1) P_n + s P_n') r̂ − P_n' ẑ], s = z/r.
-    """
-    r2 = x * x + y * y + z * z
-    r = r2 ** 0.5
-    s = z / r
-    q = R_TITAN_M / r
-    k0 = GM_TITAN_M3_S2 / r2
-    k2 = k0 * j2 * q * q
-    k3 = k0 * j3 * q * q * q
-    s2 = s * s
-    f_radial = -k0 + k2 * (7.5 * s2 - 1.5) + k3 * s * (17.5 * s2 - 7.5)
-    f_axial = -(k2 * 3.0 * s + k3 * (7.5 * s2 - 1.5))
-    return f_radial * x / r, f_radial * y / r, f_radial * s + f_axial
+__all__ = ["gravity_accel", "gravity_accel_xyz", "gravity_potential"]
 
 
 def gravity_potential(r_bf_m, j2=J2_TITAN, j3=J3_TITAN):
@@ -40,7 +25,16 @@ def gravity_potential(r_bf_m, j2=J2_TITAN, j3=J3_TITAN):
     return -GM_TITAN_M3_S2 / r * (1.0 - j2 * q * q * p2 - j3 * q ** 3 * p3)
 
 
+@numba.njit(cache=True)
+def _accel_rows(r, j2, j3):
+    out = np.empty_like(r)
+    for k in range(r.shape[0]):
+        out[k, 0], out[k, 1], out[k, 2] = gravity_accel_xyz(r[k, 0], r[k, 1], r[k, 2], j2, j3)
+    return out
+
+
 def gravity_accel(r_bf_m, j2=J2_TITAN, j3=J3_TITAN) -> np.ndarray:
     """Gravitational acceleration −∇U [m/s²] at body-fixed position(s) ``r_bf_m`` (..., 3) [m]."""
     r_vec = np.asarray(r_bf_m, dtype=float)
-    return np.stack(gravity_accel_xyz(r_vec[..., 0], r_vec[..., 1], r_vec[..., 2], j2, j3), axis=-1)
+    rows = np.ascontiguousarray(r_vec.reshape(-1, 3))
+    return _accel_rows(rows, float(j2), float(j3)).reshape(r_vec.shape)

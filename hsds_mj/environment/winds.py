@@ -28,13 +28,14 @@ less in stable air.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
 
 from hsds_mj.constants import OMEGA_TITAN_RAD_S, R_TITAN_M
 
+from ..physics.tables import uniform_interp_many
 from .atmosphere.gas import GRID_TOP_M
 from .atmosphere.hasi2005 import read_table
 from .atmosphere.perturbations import ar1_noise
@@ -79,21 +80,15 @@ class WindModel:
     north_m_s: np.ndarray
     up_m_s: np.ndarray
     flag: np.ndarray
-    _enu: np.ndarray = field(init=False, repr=False, compare=False)
-
-    def __post_init__(self):
-        object.__setattr__(self, "_enu", np.stack((self.east_m_s, self.north_m_s, self.up_m_s), axis=-1))
 
     def enu(self, altitude_m):
         """(east, north, up) [m/s] at ``altitude_m`` (scalar or array), linear in altitude on the uniform
-        grid, held constant outside it."""
-        n = self.altitude_m.size
-        x = np.clip((np.asarray(altitude_m, float) - self.altitude_m[0])
-                    / (self.altitude_m[1] - self.altitude_m[0]), 0.0, n - 1.0)
-        k = np.minimum(x.astype(np.intp), n - 2)
-        f = (x - k)[..., None]
-        v = self._enu[k] * (1.0 - f) + self._enu[k + 1] * f
-        return v[..., 0], v[..., 1], v[..., 2]
+        grid, held constant outside it (:mod:`hsds_mj.physics.tables`)."""
+        z = np.asarray(altitude_m, float)
+        flat = np.ascontiguousarray(z.reshape(-1))
+        z0, dz = float(self.altitude_m[0]), float(self.altitude_m[1] - self.altitude_m[0])
+        return tuple(uniform_interp_many(np.asarray(c, float), z0, dz, flat, True).reshape(z.shape)
+                     for c in (self.east_m_s, self.north_m_s, self.up_m_s))
 
 
 def flasar_equatorial(altitude_m) -> np.ndarray:

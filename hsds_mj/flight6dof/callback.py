@@ -19,8 +19,12 @@ import numpy as np
 from numba import types
 from numba.extending import intrinsic
 
-from ..constants import GM_TITAN_M3_S2, J2_TITAN, J3_TITAN, R_TITAN_M
+from ..constants import J2_TITAN, J3_TITAN, R_TITAN_M
+from ..physics.air import air_at, wind_at
 from ..physics.canopy import canopy_drag_area_m2, inflation_fraction, wake_factor
+from ..physics.entry import drag_lift_areas, entry_coefficients
+from ..physics.gravity import gravity_accel_xyz
+from ..physics.tables import grid_interp
 from ..surface.soil import BODY_RADIUS, DENSITY, DRAG_COEFFICIENT, KIND, NOSE_RADIUS, contact_area, soil_force, \
     soil_state, tip_force
 from ..surface.soil import N_PARAMS as N_SOIL
@@ -38,9 +42,9 @@ M_NUMERIC_DATA = 5256
 H_OMEGA = 0          # Titan rotation rate [rad/s]
 H_ORIGIN = 1         # anchor o in body-fixed axes [m] (3)
 H_RWB = 4            # R, world from body-fixed, row-major (9)
-H_ATM = 13           # z0 [m], dz [m], n, offset of the columns log rho, a, log lambda
-H_WIND = 17          # z0, dz, n, offset of the columns east, north, up [m/s]
-H_AOA = 21           # n_aoa, offset: grid [deg], ca_fm, cn_fm, ca_cont, cn_cont
+H_ATM = 13           # z0 [m], dz [m], n, offset of the air columns (physics/air.py)
+H_WIND = 17          # z0, dz, n, offset of the wind columns (physics/air.py)
+H_AOA = 21           # n_aoa, offset of the aero database's flat table (AeroDatabase.table)
 H_MACH = 23          # n, offset: mach grid, ca mach factor
 H_CMACH = 25         # n, offset: canopy mach grid, canopy cd factor
 H_ENTRY_AREA = 27    # m^2
@@ -143,37 +147,6 @@ def _addr(typingctx, ptr):
 
 
 @numba.njit(cache=True, inline="always")
-def _interp(t, off, n, x, col):
-    """Linear interpolation of column ``col`` (after the grid) of a table at ``t[off:off+n]``, clamped."""
-    if x <= t[off]:
-        return t[off + col * n]
-    if x >= t[off + n - 1]:
-        return t[off + col * n + n - 1]
-    i = 0
-    while t[off + i + 1] < x:
-        i += 1
-    f = (x - t[off + i]) / (t[off + i + 1] - t[off + i])
-    return t[off + col * n + i] + f * (t[off + col * n + i + 1] - t[off + col * n + i])
-
-
-@numba.njit(cache=True, inline="always")
-def _uniform(t, h, z0, dz, n, off, col, clamp):
-    """Column ``col`` of a uniform-grid table at ``h``, linear, extrapolated from the end intervals unless
-    ``clamp`` (the rules of the 3-DoF air lookups: log columns extrapolate, the rest clamp)."""
-    s = (h - z0) / dz
-    i = int(math.floor(s))
-    if i < 0:
-        i = 0
-    if i > n - 2:
-        i = n - 2
-    f = s - i
-    if clamp:
-        f = min(max(f, 0.0), 1.0)
-    a = t[off + col * n + i]
-    return a + f * (t[off + col * n + i + 1] - a)
-
-
-@numba.njit(cache=True, inline="always")
 def _quat_to_mat(q0, q1, q2, q3, r):
     r[0] = 1 - 2 * (q2 * q2 + q3 * q3); r[1] = 2 * (q1 * q2 - q0 * q3); r[2] = 2 * (q1 * q3 + q0 * q2)
     r[3] = 2 * (q1 * q2 + q0 * q3); r[4] = 1 - 2 * (q1 * q1 + q3 * q3); r[5] = 2 * (q2 * q3 - q0 * q1)
@@ -204,18 +177,9 @@ def passive(tb, time, qpos, qvel, qfrc, ud):
         x = rw[0] * p0 + rw[3] * p1 + rw[6] * p2 + o0
         y = rw[1] * p0 + rw[4] * p1 + rw[7] * p2 + o1
         z = rw[2] * p0 + rw[5] * p1 + rw[8] * p2 + o2
-        rad2 = x * x + y * y + z * z
-        rad = math.sqrt(rad2)
+        rad = math.sqrt(x * x + y * y + z * z)
         h = rad - R_TITAN_M
-        # gravity (hsds_mj.environment.gravity.gravity_accel_xyz, inlined)
-        s = z / rad
-        qq = R_TITAN_M / rad
-        k0 = GM_TITAN_M3_S2 / rad2
-        k2 = k0 * J2_TITAN * qq * qq
-        k3 = k0 * J3_TITAN * qq * qq * qq
-        fr = -k0 + k2 * (7.5 * s * s - 1.5) + k3 * s * (17.5 * s * s - 7.5)
-        fa = -(k2 * 3.0 * s + k3 * (7.5 * s * s - 1.5))
-        gx, gy, gz = fr * x / rad, fr * y / rad, fr * s + fa
+        gx, gy, gz = gravity_accel_xyz(x, y, z, J2_TITAN, J3_TITAN)
         m = tb[b + B_MASS]
         mc = m + tb[b + B_ADDED]
         rc0 = rw[0] * x + rw[1] * y + rw[2] * z
@@ -230,12 +194,8 @@ def passive(tb, time, qpos, qvel, qfrc, ud):
         f2 = m * (rw[6] * gx + rw[7] * gy + rw[8] * gz - cc2) - 2.0 * mc * cv2
         t0 = t1 = t2 = 0.0
         if tb[b + B_AERO_ON] != 0.0:
-            rho = math.exp(_uniform(tb, h, az0, adz, an, aoff, 0, False))
-            a_snd = _uniform(tb, h, az0, adz, an, aoff, 1, True)
-            lam = math.exp(_uniform(tb, h, az0, adz, an, aoff, 2, False))
-            we = _uniform(tb, h, wz0, wdz, wn, woff, 0, True)
-            wnn = _uniform(tb, h, wz0, wdz, wn, woff, 1, True)
-            wu = _uniform(tb, h, wz0, wdz, wn, woff, 2, True)
+            rho, a_snd, lam = air_at(tb, aoff, an, az0, adz, h)
+            we, wnn, wu = wind_at(tb, woff, wn, wz0, wdz, h)
             rxy = math.sqrt(x * x + y * y)
             ex, ey = -y / rxy, x / rxy
             ux, uy, uz = x / rad, y / rad, z / rad
@@ -266,28 +226,14 @@ def passive(tb, time, qpos, qvel, qfrc, ud):
                 el1, el2 = (vb1 / vlat, vb2 / vlat) if vlat > 1e-12 else (0.0, 0.0)
                 fb0 = fb1 = fb2 = mb0 = mb1 = mb2 = ca = cn = tv = 0.0
                 if entry:
-                    ad = min(math.degrees(aoa), tb[int(tb[H_AOA + 1]) + int(tb[H_AOA]) - 1])
-                    na, ao = int(tb[H_AOA]), int(tb[H_AOA + 1])
-                    nm, mo = int(tb[H_MACH]), int(tb[H_MACH + 1])
-                    fm = _interp(tb, mo, nm, mach, 1)
-                    ca_c = _interp(tb, ao, na, ad, 3) * fm
-                    cn_c = _interp(tb, ao, na, ad, 4)
-                    ca_f = _interp(tb, ao, na, ad, 1)
-                    cn_f = _interp(tb, ao, na, ad, 2)
-                    lk = math.log10(max(kn, 1e-30))
-                    if lk <= tb[H_LKN]:
-                        br = 0.0
-                    elif lk >= tb[H_LKN + 1]:
-                        br = 1.0
-                    else:
-                        br = math.sin(0.5 * math.pi * (lk - tb[H_LKN]) / (tb[H_LKN + 1] - tb[H_LKN])) ** 2
-                    ca = (ca_c + br * (ca_f - ca_c)) * tb[H_AERO_SCALE]
-                    cn = cn_c + br * (cn_f - cn_c)
+                    ao = int(tb[H_AOA + 1])
+                    ca, cn, cm = entry_coefficients(tb, ao, int(tb[H_AOA]), int(tb[H_MACH + 1]), int(tb[H_MACH]),
+                                                    tb[H_LKN], tb[H_LKN + 1], tb[H_STATIC_MARGIN],
+                                                    tb[H_AERO_SCALE], kn, mach, math.degrees(aoa))
                     qs = qdyn * tb[H_ENTRY_AREA]
-                    fore_cda = (ca * math.cos(aoa) + cn * math.sin(aoa)) * tb[H_ENTRY_AREA]
+                    fore_cda = drag_lift_areas(ca, cn, aoa, tb[H_ENTRY_AREA])[0]
                     dref = tb[H_ENTRY_LENGTH]
                     fb0, fb1, fb2 = ca * qs, -cn * qs * el1, -cn * qs * el2
-                    cm = -tb[H_STATIC_MARGIN] * cn
                     kq = tb[H_CMQ] * dref / (2.0 * vel) if vel > 0.0 else 0.0
                     # Cm about x_hat cross e_lat = (0, -el2, el1); damping on the transverse rates
                     mb1 = qs * dref * (-cm * el2 + kq * wl1)
@@ -322,7 +268,7 @@ def passive(tb, time, qpos, qvel, qfrc, ud):
                                               tb[H_AREA_EXP], tb[H_OVERSHOOT_W])
                     cda = canopy_drag_area_m2(
                         tb[b + B_CD0], tb[b + B_AREA], fr_i,
-                        _interp(tb, int(tb[H_CMACH + 1]), int(tb[H_CMACH]), vel / a_snd, 1),
+                        grid_interp(tb, int(tb[H_CMACH + 1]), int(tb[H_CMACH]), vel / a_snd, 1),
                         wake_factor(fore_cda, tb[b + B_LINE], tb[b + B_AREA], tb[H_WAKE_SPREAD]), tb[H_OSCILLATION])
                     ud[U_DRAG + i - 3] = 0.5 * rho * vel * vel * cda
                     ud[U_INFL + i - 3] = fr_i

@@ -17,6 +17,7 @@ import numpy as np
 
 from ..constants import R_TITAN_M
 from ..environment.gravity import gravity_accel_xyz
+from ..physics.air import air_columns, wind_columns
 from ..scenario.schema import Scenario
 from ..surface import resolve_surface
 from ..surface.soil import PENETROMETER_TIP_AREA_M2, SoilParams
@@ -235,9 +236,7 @@ class FlightModel:
         self._atm_off = cb.N_HEADER
         self._wind_off = self._atm_off + 3 * len(atm.altitude_m)
         self._aoa_off = self._wind_off + 3 * len(w.altitude_m)
-        self._mach_off = self._aoa_off + 5 * len(aero.aoa_grid_deg)
-        self._cmach_off = self._mach_off + 2 * len(aero.mach_grid)
-        self._tendon_off = self._cmach_off + 2 * len(aero.canopy_mach_grid)
+        self._tendon_off = self._aoa_off + len(aero.table)
         self._body_off = self._tendon_off + len(LINES) * cb.T_STRIDE
         return self._body_off + len(BODIES) * cb.B_STRIDE
 
@@ -247,26 +246,15 @@ class FlightModel:
         t[:] = 0.0
         t[cb.H_LEN] = len(t)
         t[cb.H_OMEGA] = env.omega_rad_s
-        za = atm.altitude_m
+        za, zw = atm.altitude_m, w.altitude_m
         t[cb.H_ATM:cb.H_ATM + 4] = za[0], za[1] - za[0], len(za), self._atm_off
-        n = len(za)
-        t[self._atm_off:self._atm_off + n] = np.log(atm.density_kg_m3)
-        t[self._atm_off + n:self._atm_off + 2 * n] = atm.speed_of_sound_m_s
-        t[self._atm_off + 2 * n:self._atm_off + 3 * n] = np.log(atm.mean_free_path_m)
-        zw = w.altitude_m
-        n = len(zw)
-        t[cb.H_WIND:cb.H_WIND + 4] = zw[0], zw[1] - zw[0], n, self._wind_off
-        t[self._wind_off:self._wind_off + 3 * n] = np.concatenate([w.east_m_s, w.north_m_s, w.up_m_s])
-        n = len(aero.aoa_grid_deg)
-        t[cb.H_AOA:cb.H_AOA + 2] = n, self._aoa_off
-        t[self._aoa_off:self._aoa_off + 5 * n] = np.concatenate(
-            [aero.aoa_grid_deg, aero.ca_fm, aero.cn_fm, aero.ca_cont, aero.cn_cont])
-        n = len(aero.mach_grid)
-        t[cb.H_MACH:cb.H_MACH + 2] = n, self._mach_off
-        t[self._mach_off:self._mach_off + 2 * n] = np.concatenate([aero.mach_grid, aero.ca_mach_factor])
-        n = len(aero.canopy_mach_grid)
-        t[cb.H_CMACH:cb.H_CMACH + 2] = n, self._cmach_off
-        t[self._cmach_off:self._cmach_off + 2 * n] = np.concatenate([aero.canopy_mach_grid, aero.canopy_mach_factor])
+        t[self._atm_off:self._atm_off + 3 * len(za)] = air_columns(atm)
+        t[cb.H_WIND:cb.H_WIND + 4] = zw[0], zw[1] - zw[0], len(zw), self._wind_off
+        t[self._wind_off:self._wind_off + 3 * len(zw)] = wind_columns(w)
+        t[cb.H_AOA:cb.H_AOA + 2] = len(aero.aoa_grid_deg), self._aoa_off
+        t[cb.H_MACH:cb.H_MACH + 2] = len(aero.mach_grid), self._aoa_off + aero.mach_offset
+        t[cb.H_CMACH:cb.H_CMACH + 2] = len(aero.canopy_mach_grid), self._aoa_off + aero.canopy_mach_offset
+        t[self._aoa_off:self._aoa_off + len(aero.table)] = aero.table
         t[cb.H_ENTRY_AREA], t[cb.H_ENTRY_LENGTH] = aero.entry_area_m2, aero.entry_length_m
         t[cb.H_LKN], t[cb.H_LKN + 1] = aero.log10_kn_cont, aero.log10_kn_fm
         t[cb.H_STATIC_MARGIN], t[cb.H_CMQ] = aero.static_margin_d, aero.cmq

@@ -2,9 +2,10 @@
 front-shield drag, and the canopy data (Mach factor, inflation shape; the canopy drag law itself is
 :mod:`hsds_mj.physics.canopy`).
 
-Numbers live in ``hsds_mj/data/aero/<name>.toml`` with their source grades; this module only reads and
-interpolates them. Pure functions of plain numbers: the 3-DoF integrator and the MuJoCo callback share
-them (the callback through :meth:`AeroDatabase.arrays`).
+Numbers live in ``hsds_mj/data/aero/<name>.toml`` with their source grades; this module only reads them
+and packs the tables into :attr:`AeroDatabase.table`, the flat layout the kernels of
+:mod:`hsds_mj.physics.entry` and :mod:`hsds_mj.physics.tables` read (the 3-DoF vehicle table and the
+MuJoCo numeric table carry a copy); its methods call those kernels.
 """
 from __future__ import annotations
 
@@ -14,6 +15,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
+from ..physics.entry import entry_coefficients, knudsen_bridge
+from ..physics.tables import grid_interp
 
 DATA_DIR = Path(__file__).resolve().parent.parent / "data" / "aero"
 
@@ -42,50 +46,39 @@ class AeroDatabase:
     overshoot_width_s: float
     added_mass_coefficient: float
 
+    def __post_init__(self):
+        table = np.concatenate([self.aoa_grid_deg, self.ca_fm, self.cn_fm, self.ca_cont, self.cn_cont,
+                                self.mach_grid, self.ca_mach_factor, self.canopy_mach_grid, self.canopy_mach_factor])
+        table.flags.writeable = False
+        object.__setattr__(self, "table", table)
+
+    # --- the flat table: alpha grid and its 4 columns, Mach grid and f_M, canopy Mach grid and factor --
+    @property
+    def mach_offset(self) -> int:
+        return 5 * len(self.aoa_grid_deg)
+
+    @property
+    def canopy_mach_offset(self) -> int:
+        return self.mach_offset + 2 * len(self.mach_grid)
+
     # --- entry configuration -------------------------------------------------------------------
     def bridge(self, knudsen: float) -> float:
         """Fraction of the free-molecular value: 0 in the continuum, 1 in free-molecular flow."""
-        lk = math.log10(max(knudsen, 1e-30))
-        if lk <= self.log10_kn_cont:
-            return 0.0
-        if lk >= self.log10_kn_fm:
-            return 1.0
-        s = (lk - self.log10_kn_cont) / (self.log10_kn_fm - self.log10_kn_cont)
-        return math.sin(0.5 * math.pi * s) ** 2
+        return knudsen_bridge(knudsen, self.log10_kn_cont, self.log10_kn_fm)
 
     def entry_coefficients(self, knudsen: float, mach: float, aoa_deg: float) -> tuple[float, float, float]:
         """(CA, CN, Cm) of the entry configuration; Cm about the CoM on D (negative restoring)."""
-        a = min(abs(aoa_deg), float(self.aoa_grid_deg[-1]))
-        f = float(np.interp(mach, self.mach_grid, self.ca_mach_factor))
-        ca_c = float(np.interp(a, self.aoa_grid_deg, self.ca_cont)) * f
-        cn_c = float(np.interp(a, self.aoa_grid_deg, self.cn_cont))
-        ca_f = float(np.interp(a, self.aoa_grid_deg, self.ca_fm))
-        cn_f = float(np.interp(a, self.aoa_grid_deg, self.cn_fm))
-        b = self.bridge(knudsen)
-        ca = ca_c + b * (ca_f - ca_c)
-        cn = math.copysign(cn_c + b * (cn_f - cn_c), aoa_deg)
-        return ca, cn, -self.static_margin_d * cn
+        return entry_coefficients(self.table, 0, len(self.aoa_grid_deg), self.mach_offset, len(self.mach_grid),
+                                  self.log10_kn_cont, self.log10_kn_fm, self.static_margin_d, 1.0, knudsen,
+                                  mach, aoa_deg)
 
     # --- canopies ------------------------------------------------------------------------------
     def canopy_mach_factor_at(self, mach: float) -> float:
-        return float(np.interp(mach, self.canopy_mach_grid, self.canopy_mach_factor))
+        return grid_interp(self.table, self.canopy_mach_offset, len(self.canopy_mach_grid), mach, 1)
 
     def canopy_added_mass_kg(self, density_kg_m3: float, diameter_m: float) -> float:
         """Added mass of an inflated canopy of nominal diameter ``diameter_m``."""
         return self.added_mass_coefficient * density_kg_m3 * math.pi / 12.0 * diameter_m ** 3
-
-    def arrays(self) -> dict[str, np.ndarray]:
-        """Flat float64 arrays for compiled callbacks (MuJoCo <custom><numeric> tables)."""
-        return {
-            "aoa_grid_deg": self.aoa_grid_deg, "ca_fm": self.ca_fm, "cn_fm": self.cn_fm,
-            "ca_cont": self.ca_cont, "cn_cont": self.cn_cont, "mach_grid": self.mach_grid,
-            "ca_mach_factor": self.ca_mach_factor, "canopy_mach_grid": self.canopy_mach_grid,
-            "canopy_mach_factor": self.canopy_mach_factor,
-            "scalars": np.array([self.entry_area_m2, self.entry_length_m, self.log10_kn_cont,
-                                 self.log10_kn_fm, self.static_margin_d, self.cmq, self.shield_area_m2, self.shield_cd,
-                                 self.area_growth_exponent, self.overshoot_width_s,
-                                 self.added_mass_coefficient]),
-        }
 
 
 def load_aero_database(name: str = "huygens_aedb") -> AeroDatabase:

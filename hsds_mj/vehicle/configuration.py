@@ -2,19 +2,93 @@
 
 Phase indices follow :data:`hsds_mj.trajectory.result.PHASES`: 0 entry, 1 pilot, 2 main (with front
 shield), 3 main_no_shield, 4 stabiliser, 5 surface. Timers are seconds after t0 (scenario Events).
+
+The drag and lift areas of a phase are the compiled :func:`phase_areas` on the vehicle table
+(:attr:`DescentVehicle.table`: the per-phase constants, then the aero database's flat table), so the
+3-DoF right-hand side and the object layer run the same code; every rule in it is a kernel of
+:mod:`hsds_mj.physics`.
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
+
+import numba
+import numpy as np
 
 from ..physics.canopy import canopy_drag_area_m2, inflation_fraction, wake_factor
+from ..physics.entry import drag_lift_areas, entry_coefficients
+from ..physics.tables import grid_interp
 from ..scenario.schema import Events, Vehicle
 from .aero import AeroDatabase
+
+# --- vehicle table: header --------------------------------------------------------------------
+V_TRIM_AOA_DEG = 0     # trim angle of attack of the entry configuration [deg]
+V_TRIM_AOA_RAD = 1     # the same [rad]
+V_AERO_SCALE = 2       # multiplies the entry CA
+V_ENTRY_AREA = 3       # entry reference area [m^2]
+V_LKN = 4              # log10 Kn continuum, free-molecular (2)
+V_STATIC_MARGIN = 6    # static margin / D
+V_N_AOA = 7            # grid lengths of the aero table: alpha, Mach, canopy Mach
+V_N_MACH = 8
+V_N_CMACH = 9
+V_MACH_OFF = 10        # offsets in this table of the Mach and canopy-Mach blocks
+V_CMACH_OFF = 11
+V_AREA_EXP = 12        # canopy area growth exponent
+V_OVERSHOOT_W = 13     # canopy opening overshoot width [s]
+V_WAKE_SPREAD = 14     # far-wake half-width coefficient (physics/canopy.py)
+V_OSCILLATION = 15     # RMS canopy swing [rad]
+V_DM_CDA = 16          # descent-module drag area [m^2]
+V_CANOPY = 17          # canopy blocks pilot, main, stabiliser (stride C_STRIDE)
+C_AREA, C_CD0, C_LINE, C_START, C_INFL, C_OPEN = range(6)   # nominal area [m^2], scaled Cd, line [m],
+C_STRIDE = 6           # deployment [s after t0], inflation time [s], opening-load factor
+PILOT, MAIN, STAB = 0, 1, 2
+V_AERO = V_CANOPY + 3 * C_STRIDE   # the aero database's flat table (AeroDatabase.table)
 
 
 def disk_area_m2(diameter_m: float) -> float:
     return 0.25 * math.pi * diameter_m * diameter_m
+
+
+@numba.njit(cache=True)
+def _entry_body(vt, mach, knudsen):
+    """(CD·A, CL·A) [m²] of the front-shield configuration at the trim angle of attack."""
+    ca, cn, _ = entry_coefficients(vt, V_AERO, int(vt[V_N_AOA]), int(vt[V_MACH_OFF]), int(vt[V_N_MACH]),
+                                   vt[V_LKN], vt[V_LKN + 1], vt[V_STATIC_MARGIN], vt[V_AERO_SCALE], knudsen,
+                                   mach, vt[V_TRIM_AOA_DEG])
+    return drag_lift_areas(ca, cn, vt[V_TRIM_AOA_RAD], vt[V_ENTRY_AREA])
+
+
+@numba.njit(cache=True)
+def _canopy(vt, k, tau_s, mach, forebody_cda_m2):
+    """CdA [m²] of canopy ``k`` behind a forebody of drag area ``forebody_cda_m2`` (physics/canopy.py)."""
+    c = V_CANOPY + k * C_STRIDE
+    return canopy_drag_area_m2(
+        vt[c + C_CD0], vt[c + C_AREA],
+        inflation_fraction(tau_s - vt[c + C_START], vt[c + C_INFL], vt[c + C_OPEN], vt[V_AREA_EXP],
+                           vt[V_OVERSHOOT_W]),
+        grid_interp(vt, int(vt[V_CMACH_OFF]), int(vt[V_N_CMACH]), mach, 1),
+        wake_factor(forebody_cda_m2, vt[c + C_LINE], vt[c + C_AREA], vt[V_WAKE_SPREAD]), vt[V_OSCILLATION])
+
+
+@numba.njit(cache=True)
+def phase_areas(vt, phase, tau_s, mach, knudsen):
+    """(CD·A, CL·A) in m² in ``phase`` at ``tau_s`` seconds after t0, from the vehicle table ``vt``."""
+    if phase <= 1:
+        cda, cla = _entry_body(vt, mach, knudsen)
+        if phase == 1:
+            cda += _canopy(vt, PILOT, tau_s, mach, cda)
+        return cda, cla
+    if phase == 2:
+        cda, _ = _entry_body(vt, mach, knudsen)
+        return cda + _canopy(vt, MAIN, tau_s, mach, cda), 0.0
+    dm = vt[V_DM_CDA]
+    if phase == 3:
+        return dm + _canopy(vt, MAIN, tau_s, mach, dm), 0.0
+    if phase == 4:
+        return dm + _canopy(vt, STAB, tau_s, mach, dm), 0.0
+    return 0.0, 0.0
 
 
 @dataclass(frozen=True)
@@ -29,48 +103,32 @@ class DescentVehicle:
         return (None, None, v.mass_after_back_cover_kg, v.mass_after_front_shield_kg,
                 v.mass_under_stabiliser_kg, v.mass_under_stabiliser_kg)[phase]
 
-    def _canopy(self, diameter_m, cd0, line_m, t_since_deploy_s, t_inflation_s, opening_load_factor, mach,
-                forebody_cda_m2):
-        """CdA [m²] of a canopy behind a forebody of drag area ``forebody_cda_m2`` (physics/canopy.py)."""
-        v, a = self.vehicle, self.aero
-        area = disk_area_m2(diameter_m)
-        return canopy_drag_area_m2(
-            cd0 * v.chute_cd_scale, area,
-            inflation_fraction(t_since_deploy_s, t_inflation_s, opening_load_factor, a.area_growth_exponent,
-                               a.overshoot_width_s),
-            a.canopy_mach_factor_at(mach), wake_factor(forebody_cda_m2, line_m, area, v.wake_spread_coefficient),
-            math.radians(v.canopy_oscillation_deg))
-
-    def entry_body(self, knudsen: float, mach: float) -> tuple[float, float]:
-        """(CD·A, CL·A) of the front-shield configuration at the scenario's trim angle of attack."""
-        a = self.vehicle.trim_aoa_deg
-        ca, cn, _ = self.aero.entry_coefficients(knudsen, mach, a)
-        ca *= self.vehicle.aero_scale
-        s, c = math.sin(math.radians(a)), math.cos(math.radians(a))
-        area = self.aero.entry_area_m2
-        return (ca * c + cn * s) * area, (cn * c - ca * s) * area
+    @cached_property
+    def table(self) -> np.ndarray:
+        """The vehicle table of :func:`phase_areas` (layout: the ``V_*`` and ``C_*`` indices)."""
+        v, e, a = self.vehicle, self.events, self.aero
+        t = np.zeros(V_AERO + len(a.table))
+        t[V_TRIM_AOA_DEG], t[V_TRIM_AOA_RAD] = v.trim_aoa_deg, math.radians(v.trim_aoa_deg)
+        t[V_AERO_SCALE], t[V_ENTRY_AREA] = v.aero_scale, a.entry_area_m2
+        t[V_LKN], t[V_LKN + 1], t[V_STATIC_MARGIN] = a.log10_kn_cont, a.log10_kn_fm, a.static_margin_d
+        t[V_N_AOA], t[V_N_MACH], t[V_N_CMACH] = len(a.aoa_grid_deg), len(a.mach_grid), len(a.canopy_mach_grid)
+        t[V_MACH_OFF], t[V_CMACH_OFF] = V_AERO + a.mach_offset, V_AERO + a.canopy_mach_offset
+        t[V_AREA_EXP], t[V_OVERSHOOT_W] = a.area_growth_exponent, a.overshoot_width_s
+        t[V_WAKE_SPREAD], t[V_OSCILLATION] = v.wake_spread_coefficient, math.radians(v.canopy_oscillation_deg)
+        t[V_DM_CDA] = v.dm_cd * disk_area_m2(v.dm_diameter_m)
+        for k, d, cd, line, start, end, k_open in (
+                (PILOT, v.pilot_diameter_m, v.pilot_cd, v.pilot_line_m, 0.0, e.pilot_inflated_s, 1.0),
+                (MAIN, v.main_diameter_m, v.main_cd, v.main_line_m, e.back_cover_release_s, e.main_inflated_s,
+                 v.main_opening_load_factor),
+                (STAB, v.stabiliser_diameter_m, v.stabiliser_cd, v.stabiliser_line_m, e.main_release_s,
+                 e.stabiliser_inflated_s, 1.0)):
+            c = V_CANOPY + k * C_STRIDE
+            t[c + C_AREA], t[c + C_CD0], t[c + C_LINE] = disk_area_m2(d), cd * v.chute_cd_scale, line
+            t[c + C_START], t[c + C_INFL], t[c + C_OPEN] = start, end - start, k_open
+        t[V_AERO:] = a.table
+        t.flags.writeable = False
+        return t
 
     def areas(self, phase: int, tau_s: float, mach: float, knudsen: float) -> tuple[float, float]:
         """(CD·A, CL·A) in m² in ``phase`` at ``tau_s`` seconds after t0."""
-        v, e = self.vehicle, self.events
-        if phase <= 1:
-            cda, cla = self.entry_body(knudsen, mach)
-            if phase == 1:
-                cda += self._canopy(v.pilot_diameter_m, v.pilot_cd, v.pilot_line_m, tau_s, e.pilot_inflated_s,
-                                    1.0, mach, cda)
-            return cda, cla
-        if phase == 2:
-            cda, _ = self.entry_body(knudsen, mach)
-            return cda + self._canopy(v.main_diameter_m, v.main_cd, v.main_line_m, tau_s - e.back_cover_release_s,
-                                      e.main_inflated_s - e.back_cover_release_s,
-                                      v.main_opening_load_factor, mach, cda), 0.0
-        dm = v.dm_cd * disk_area_m2(v.dm_diameter_m)
-        if phase == 3:
-            return dm + self._canopy(v.main_diameter_m, v.main_cd, v.main_line_m, tau_s - e.back_cover_release_s,
-                                     e.main_inflated_s - e.back_cover_release_s,
-                                     v.main_opening_load_factor, mach, dm), 0.0
-        if phase == 4:
-            return dm + self._canopy(v.stabiliser_diameter_m, v.stabiliser_cd, v.stabiliser_line_m,
-                                     tau_s - e.main_release_s, e.stabiliser_inflated_s - e.main_release_s, 1.0,
-                                     mach, dm), 0.0
-        return 0.0, 0.0
+        return phase_areas(self.table, phase, tau_s, mach, knudsen)

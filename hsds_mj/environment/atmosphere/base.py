@@ -1,14 +1,17 @@
 """The one interface every atmosphere model returns: a fine altitude table with exact interpolation rules.
 
 Every model (measured or parametric, perturbed or not) is reduced to an :class:`AtmosphereTable` on a
-uniform altitude grid. Pressure and density interpolate log-linearly, the rest linearly. The 3-DoF
-integrator and the MuJoCo callback both read the same arrays, so they see the same air.
+uniform altitude grid. Pressure and density interpolate log-linearly, the rest linearly (the lookup rule
+of :mod:`hsds_mj.physics.tables`). The 3-DoF integrator and the MuJoCo callback both read the same
+arrays through :mod:`hsds_mj.physics.air`, so they see the same air.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
+
+from ...physics.tables import uniform_interp_many
 
 
 @dataclass(frozen=True)
@@ -49,25 +52,16 @@ class AtmosphereTable(AtmosphereState):
         log columns continue with the scale height of the last interval; below 0 m they extrapolate
         the same way, so the probe never sees a discontinuity."""
         z = np.asarray(altitude_m, dtype=float)
+        flat = np.ascontiguousarray(z.reshape(-1))
+        z0, dz = float(self.altitude_m[0]), float(self.altitude_m[1] - self.altitude_m[0])
         out = {"altitude_m": z}
         for name in LOG_COLUMNS:
-            out[name] = np.exp(_interp_extrap(z, self.altitude_m, np.log(getattr(self, name))))
+            out[name] = np.exp(uniform_interp_many(np.log(getattr(self, name)), z0, dz, flat, False)).reshape(z.shape)
         for name in LIN_COLUMNS:
-            out[name] = np.interp(z, self.altitude_m, getattr(self, name))
+            out[name] = uniform_interp_many(np.asarray(getattr(self, name), dtype=float), z0, dz, flat,
+                                            True).reshape(z.shape)
         return AtmosphereState(**out)
 
     def columns(self) -> dict[str, np.ndarray]:
         return {k: getattr(self, k) for k in ("altitude_m",) + LOG_COLUMNS + LIN_COLUMNS}
 
-
-def _interp_extrap(z, zp, fp):
-    """Linear interpolation with linear extrapolation from the end intervals."""
-    y = np.interp(z, zp, fp)
-    lo, hi = z < zp[0], z > zp[-1]
-    if np.any(lo):
-        s = (fp[1] - fp[0]) / (zp[1] - zp[0])
-        y = np.where(lo, fp[0] + s * (z - zp[0]), y)
-    if np.any(hi):
-        s = (fp[-1] - fp[-2]) / (zp[-1] - zp[-2])
-        y = np.where(hi, fp[-1] + s * (z - zp[-1]), y)
-    return y

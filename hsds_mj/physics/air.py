@@ -1,0 +1,45 @@
+"""Air and wind at an altitude, from the flat tables both engines carry (the one home of the rules).
+
+Air columns (:func:`air_columns`): log density, speed of sound, log mean free path on the atmosphere's
+uniform grid: the AtmosphereTable's rules (log-linear for density and mean free path, extrapolated beyond
+the grid with the end intervals' scale height; linear and held for the speed of sound). Wind columns
+(:func:`wind_columns`): east, north, up [m/s] on the wind grid, linear and held outside it
+(:class:`hsds_mj.environment.winds.WindModel`).
+"""
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from .tables import uniform_interp
+
+
+def air_columns(atmosphere) -> np.ndarray:
+    """The three air columns of an AtmosphereTable, concatenated (layout of :func:`air_at`)."""
+    return np.concatenate([np.log(atmosphere.density_kg_m3), atmosphere.speed_of_sound_m_s,
+                           np.log(atmosphere.mean_free_path_m)])
+
+
+def wind_columns(winds) -> np.ndarray:
+    """The east, north, up columns of a wind model, concatenated (layout of :func:`wind_at`)."""
+    return np.concatenate([winds.east_m_s, winds.north_m_s, winds.up_m_s])
+
+
+@numba.njit(cache=True)
+def air_at(table, offset, n, z0_m, dz_m, h_m):
+    """(density [kg/m³], speed of sound [m/s], mean free path [m]) at altitude ``h_m`` from the air columns
+    at ``table[offset:offset + 3 n]`` on the grid ``z0_m + k dz_m``."""
+    rho = math.exp(uniform_interp(table, offset, n, z0_m, dz_m, h_m, False))
+    a = uniform_interp(table, offset + n, n, z0_m, dz_m, h_m, True)
+    lam = math.exp(uniform_interp(table, offset + 2 * n, n, z0_m, dz_m, h_m, False))
+    return rho, a, lam
+
+
+@numba.njit(cache=True)
+def wind_at(table, offset, n, z0_m, dz_m, h_m):
+    """(east, north, up) wind [m/s] at altitude ``h_m`` from the wind columns at ``table[offset:offset + 3 n]``."""
+    return (uniform_interp(table, offset, n, z0_m, dz_m, h_m, True),
+            uniform_interp(table, offset + n, n, z0_m, dz_m, h_m, True),
+            uniform_interp(table, offset + 2 * n, n, z0_m, dz_m, h_m, True))

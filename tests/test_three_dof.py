@@ -7,13 +7,13 @@ import pytest
 
 from flight_fixtures import analytic_environment, exponential_atmosphere
 from hsds_mj.environment.gravity import gravity_accel_xyz, gravity_potential
+from hsds_mj.physics.canopy import wake_factor
 from hsds_mj.scenario import load_scenario, scenario_with
+from hsds_mj.trajectory import eom
 from hsds_mj.trajectory import three_dof as td
 from hsds_mj.trajectory.result import EVENT_ORDER, TRUTH_COLUMNS
+from hsds_mj.trajectory.setup import build_environment
 from hsds_mj.vehicle.configuration import disk_area_m2
-
-NO_GRAVITY = staticmethod(lambda x, y, z: (0.0, 0.0, 0.0))
-
 
 @pytest.fixture(scope="module")
 def default_flight():
@@ -27,14 +27,14 @@ def test_allen_eggers_peak_deceleration():
     sc = scenario_with(load_scenario(), **{"entry.fpa_deg": -89.999, "entry.speed_m_s": v_e,
                                            "vehicle.ablation_mass_kg": 1e-9})
     env = analytic_environment(exponential_atmosphere(scale_height_m=h_m), constant_ca=1.5)
-    model, y = td.entry_model(sc, env, gravity=lambda x, y_, z: (0.0, 0.0, 0.0))
+    model, y = td.entry_model(sc, env, gravity=False)
     sol, times = td.fly_entry(model, y)
     t_pk = times["peak_deceleration"]
-    peak = model.sensed_decel(t_pk, sol.sol(t_pk), 0)
+    peak = model.sensed_decel(t_pk, sol.at(t_pk), 0)
     expected = v_e ** 2 * math.sin(math.radians(89.999)) / (2 * math.e * h_m)
     assert peak == pytest.approx(expected, rel=0.01)
     # and the speed at the peak is V_E exp(-1/2)
-    s = model.aero_state(t_pk, sol.sol(t_pk), 0)
+    s = model.aero_state(t_pk, sol.at(t_pk), 0)
     assert s["vrel"] == pytest.approx(v_e * math.exp(-0.5), rel=0.01)
 
 
@@ -46,14 +46,59 @@ def test_energy_and_angular_momentum_conserved_without_atmosphere():
     model = td.ThreeDof(sc, env, aero=False)
     r0, v0 = td.entry_state_q(sc, env)
     y0 = np.concatenate([r0, v0, [320.0]])
-    crash = td._event(lambda t, y, p: model.altitude(y), -1)
-    sol = td._solve(model, 0, 0.0, 5000.0, y0, [crash])
+    sol = td._solve(model, 0, 0.0, 5000.0, y0, eom.EVENTS_SURFACE)
     assert sol.t_events[0].size == 1
     r, v = sol.y[:3], sol.y[3:6]
     energy = 0.5 * np.sum(v * v, axis=0) + gravity_potential(r.T)
     lz = r[0] * v[1] - r[1] * v[0]
     assert np.max(np.abs(energy / energy[0] - 1)) < 1e-9
     assert np.max(np.abs(lz / lz[0] - 1)) < 1e-9
+
+
+def _scipy_dop853(model, phase, t_a, t_b, y0, events):
+    """The reference: SciPy's DOP853 on the same right-hand side, tolerances and events."""
+    from scipy.integrate import solve_ivp
+    sim = model.sc.simulation
+    funs = []
+    for k in range(eom.n_events(events)):
+        f = (lambda kk: lambda t, y, p: eom.event_value(events, kk, t, y, p, model.p, model.air, model.vt))(k)
+        f.terminal, f.direction = bool(eom.terminal(events, k)), -1
+        funs.append(f)
+    atol = np.array([sim.atol_m] * 3 + [sim.atol_m * 1e-3] * 3 + [1e-9])
+    return solve_ivp(model.rhs, (t_a, t_b), y0, method="DOP853", rtol=sim.rtol, atol=atol, dense_output=True,
+                     events=funs, args=(phase,))
+
+
+def test_compiled_dop853_takes_scipys_steps_in_vacuum():
+    """Without air (a smooth field) the compiled integrator and SciPy's take the same steps: same step count
+    and evaluations, the same surface crossing and state to rounding."""
+    sc = load_scenario()
+    env = analytic_environment(omega_rad_s=0.0)
+    model = td.ThreeDof(sc, env, aero=False)
+    r0, v0 = td.entry_state_q(sc, env)
+    y0 = np.concatenate([r0, v0, [320.0]])
+    leg = td._solve(model, 0, 0.0, 5000.0, y0, eom.EVENTS_SURFACE)
+    ref = _scipy_dop853(model, 0, 0.0, 5000.0, y0, eom.EVENTS_SURFACE)
+    assert (len(leg.t), leg.nfev) == (len(ref.t), ref.nfev)
+    np.testing.assert_allclose(leg.t, ref.t, rtol=1e-9)          # step sizes: the error norm, to rounding
+    assert leg.t_events[0][0] == pytest.approx(ref.t_events[0][0], abs=1e-9)
+    np.testing.assert_allclose(leg.y[:, -1], ref.y[:, -1], rtol=1e-13)
+    tq = np.linspace(0.0, leg.t[-1], 77)
+    np.testing.assert_allclose(leg.at(tq)[:, :3], ref.sol(tq).T[:, :3], rtol=0, atol=1e-6)
+
+
+def test_compiled_dop853_matches_scipy_on_the_default_entry():
+    """Through the tabulated air the step sequences part at rounding level (the error estimate is a
+    difference of large stages); the solutions agree to far below the figures' tolerances."""
+    sc = load_scenario()
+    model, y0 = td.entry_model(sc, build_environment(sc))
+    leg = td._solve(model, 0, 0.0, sc.simulation.max_duration_s, y0, eom.EVENTS_ENTRY)
+    ref = _scipy_dop853(model, 0, 0.0, sc.simulation.max_duration_s, y0, eom.EVENTS_ENTRY)
+    assert leg.t_events[0][0] == pytest.approx(ref.t_events[0][0], abs=1e-4)          # s0 [s]
+    assert len(leg.t) == pytest.approx(len(ref.t), rel=0.05)
+    tq = np.linspace(0.0, leg.t_events[0][0], 77)
+    assert np.max(np.abs(leg.at(tq)[:, :3] - ref.sol(tq).T[:, :3])) < 0.1                 # m
+    assert np.max(np.abs(leg.at(tq)[:, 3:6] - ref.sol(tq).T[:, 3:6])) < 0.01              # m/s
 
 
 def _uniform_air(rho):
@@ -75,9 +120,13 @@ def test_terminal_velocity_under_each_parachute(phase, chute):
     g = -gravity_accel_xyz(*y[:3])[0]
     cda, _ = model.vehicle.areas(phase, 300.0 - model.t0, 0.0, 1e-6)
     v = sc.vehicle
-    expected_cda = {2: None, 3: v.main_cd * disk_area_m2(v.main_diameter_m) + v.dm_cd * disk_area_m2(v.dm_diameter_m),
-                    4: v.stabiliser_cd * disk_area_m2(v.stabiliser_diameter_m) + v.dm_cd * disk_area_m2(v.dm_diameter_m)}[phase]
-    if expected_cda is not None:
+    if phase > 2:       # the canopy in the DM's wake, swinging (physics/canopy.py), plus the DM
+        dm = v.dm_cd * disk_area_m2(v.dm_diameter_m)
+        d, cd, line = (v.main_diameter_m, v.main_cd, v.main_line_m) if chute == "main" else \
+            (v.stabiliser_diameter_m, v.stabiliser_cd, v.stabiliser_line_m)
+        area = disk_area_m2(d)
+        expected_cda = dm + cd * v.chute_cd_scale * area * wake_factor(dm, line, area, v.wake_spread_coefficient) \
+            * math.cos(math.radians(v.canopy_oscillation_deg)) ** 2
         assert cda == pytest.approx(expected_cda, rel=1e-12)
     assert -y[3] == pytest.approx(math.sqrt(2 * mass * g / (rho * cda)), rel=0.005)
 

@@ -1,0 +1,144 @@
+"""The compiled 3-DoF equations of motion: state ``[x, y, z, vx, vy, vz, m]`` in the Titan-equatorial
+inertial frame of the interface epoch (SI units), forces from the kernels of :mod:`hsds_mj.physics`.
+
+Every function takes the three flat arrays of one flight: ``p`` (the scalars, ``P_*`` indices), ``air``
+(the air columns then the wind columns of :mod:`hsds_mj.physics.air`) and ``vt`` (the vehicle table of
+:func:`hsds_mj.vehicle.configuration.phase_areas`).
+"""
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from ..constants import J2_TITAN, J3_TITAN, R_TITAN_M
+from ..physics.ablation import ablation_rate_kg_s
+from ..physics.air import air_at, wind_at
+from ..physics.gravity import gravity_accel_xyz
+from ..vehicle.configuration import phase_areas
+
+P_OMEGA = 0        # Titan rotation rate [rad/s] (the air co-rotates)
+P_LREF = 1         # entry reference length [m] (Knudsen number)
+P_T0 = 2           # t0 [s after the interface]; inf until s0 is found
+P_SIGMA = 3        # ablation coefficient [s^2/m^2]
+P_AERO_ON = 4      # 0: no aerodynamic force (analytic tests)
+P_GRAVITY_ON = 5   # 0: no gravity (analytic tests)
+P_TERRAIN = 6      # terrain height above the reference sphere [m]
+P_S0_DECEL = 7     # s0 threshold of the sensed deceleration [m/s^2]
+P_ARM_ALT = 8      # impact-mode arming altitude [m]
+P_ATM = 9          # air grid: z0 [m], dz [m], n (the air columns start at 0)
+P_WIND = 12        # wind grid: z0 [m], dz [m], n, offset of its columns in ``air``
+N_P = 16
+
+#: Event sets of one leg (:func:`event_value`): none; the surface; entry (s0, surface); descent
+#: (impact-mode arming, surface). Every event is a downward crossing and terminal, except the arming.
+EVENTS_NONE, EVENTS_SURFACE, EVENTS_ENTRY, EVENTS_DESCENT = 0, 1, 2, 3
+
+#: Columns of :func:`row_quantities`.
+ROW_COLUMNS = ("altitude_ref_m", "airspeed_m_s", "vertical_speed_m_s", "mach", "dynamic_pressure_pa",
+               "axial_accel_m_s2", "wind_east_m_s", "wind_north_m_s", "wind_up_m_s", "knudsen",
+               "ground_speed_m_s")
+
+
+@numba.njit(cache=True)
+def aero_state(t, y, phase, p, air, vt):
+    """Air-relative quantities and the aerodynamic acceleration at (t, y): (h, rho, a, lambda, v_rel,
+    Mach, Kn, q, CdA, accel (3), wind ENU (3), up (3))."""
+    x, yy, z, vx, vy, vz, m = y[0], y[1], y[2], y[3], y[4], y[5], y[6]
+    r = math.sqrt(x * x + yy * yy + z * z)
+    h = r - R_TITAN_M
+    rho, a_snd, lam = air_at(air, 0, int(p[P_ATM + 2]), p[P_ATM], p[P_ATM + 1], h)
+    we, wn, wu = wind_at(air, int(p[P_WIND + 3]), int(p[P_WIND + 2]), p[P_WIND], p[P_WIND + 1], h)
+    ux, uy, uz = x / r, yy / r, z / r                 # up
+    rho_xy = math.hypot(x, yy)
+    ex, ey = -yy / rho_xy, x / rho_xy                 # east (z-component 0)
+    nx, ny, nz = uy * 0.0 - uz * ey, uz * ex - ux * 0.0, ux * ey - uy * ex   # north = up x east
+    om = p[P_OMEGA]
+    ax_ = -om * yy + we * ex + wn * nx + wu * ux
+    ay_ = om * x + we * ey + wn * ny + wu * uy
+    az_ = wn * nz + wu * uz
+    rx, ry, rz = vx - ax_, vy - ay_, vz - az_
+    vrel = math.sqrt(rx * rx + ry * ry + rz * rz)
+    mach = vrel / a_snd
+    kn = lam / p[P_LREF]
+    q = 0.5 * rho * vrel * vrel
+    cda, cla = phase_areas(vt, phase, t - p[P_T0], mach, kn) if p[P_AERO_ON] != 0.0 else (0.0, 0.0)
+    k = q / m / max(vrel, 1e-12)
+    dx, dy, dz = -k * cda * rx, -k * cda * ry, -k * cda * rz
+    if cla != 0.0:
+        # lift perpendicular to the relative velocity, in the plane of it and local up, upward
+        dot = (ux * rx + uy * ry + uz * rz) / vrel
+        lx, ly, lz = ux - dot * rx / vrel, uy - dot * ry / vrel, uz - dot * rz / vrel
+        ln = math.sqrt(lx * lx + ly * ly + lz * lz)
+        kl = q * cla / m / ln
+        dx, dy, dz = dx + kl * lx, dy + kl * ly, dz + kl * lz
+    return h, rho, a_snd, lam, vrel, mach, kn, q, cda, dx, dy, dz, we, wn, wu, ux, uy, uz
+
+
+@numba.njit(cache=True)
+def rhs(t, y, phase, p, air, vt, out):
+    """dy/dt into ``out``: gravity (J2, J3) plus aerodynamics; the entry phase ablates."""
+    s = aero_state(t, y, phase, p, air, vt)
+    if p[P_GRAVITY_ON] != 0.0:
+        gx, gy, gz = gravity_accel_xyz(y[0], y[1], y[2], J2_TITAN, J3_TITAN)
+    else:
+        gx = gy = gz = 0.0
+    out[0], out[1], out[2] = y[3], y[4], y[5]
+    out[3], out[4], out[5] = gx + s[9], gy + s[10], gz + s[11]
+    out[6] = ablation_rate_kg_s(p[P_SIGMA], s[7] * s[8], s[4]) if phase == 0 else 0.0
+
+
+@numba.njit(cache=True)
+def sensed_decel(t, y, phase, p, air, vt):
+    """Magnitude of the aerodynamic (sensed) acceleration [m/s²]."""
+    s = aero_state(t, y, phase, p, air, vt)
+    return math.sqrt(s[9] * s[9] + s[10] * s[10] + s[11] * s[11])
+
+
+@numba.njit(cache=True)
+def altitude(y, p):
+    """Height above the local terrain [m]."""
+    return math.sqrt(y[0] ** 2 + y[1] ** 2 + y[2] ** 2) - R_TITAN_M - p[P_TERRAIN]
+
+
+@numba.njit(cache=True)
+def n_events(events):
+    """Number of event functions of the event set ``events``."""
+    return (0, 1, 2, 2)[events]
+
+
+@numba.njit(cache=True)
+def terminal(events, k):
+    """Whether event ``k`` of the set ``events`` ends the leg."""
+    return not (events == EVENTS_DESCENT and k == 0)
+
+
+@numba.njit(cache=True)
+def event_value(events, k, t, y, phase, p, air, vt):
+    """Event function ``k`` of the event set ``events`` (see ``EVENTS_*``) at (t, y)."""
+    if events == EVENTS_ENTRY and k == 0:
+        return sensed_decel(t, y, phase, p, air, vt) - p[P_S0_DECEL]
+    if events == EVENTS_DESCENT and k == 0:
+        return altitude(y, p) - p[P_ARM_ALT]
+    return altitude(y, p)
+
+
+@numba.njit(cache=True)
+def row_quantities(t, ys, phases, p, air, vt):
+    """The truth table's dynamic columns (``ROW_COLUMNS``) at times ``t`` and states ``ys`` (n, 7); phase
+    5 (surface) has no Mach, dynamic pressure or sensed acceleration."""
+    out = np.empty((t.size, len(ROW_COLUMNS)))
+    om = p[P_OMEGA]
+    for i in range(t.size):
+        y = ys[i]
+        s = aero_state(t[i], y, phases[i], p, air, vt)
+        flying = phases[i] < 5
+        out[i, 0], out[i, 1] = s[0], s[4]
+        out[i, 2] = y[3] * s[15] + y[4] * s[16] + y[5] * s[17]
+        out[i, 3] = s[5] if flying else 0.0
+        out[i, 4] = s[7] if flying else 0.0
+        out[i, 5] = math.sqrt(s[9] * s[9] + s[10] * s[10] + s[11] * s[11]) if flying else 0.0
+        out[i, 6], out[i, 7], out[i, 8], out[i, 9] = s[12], s[13], s[14], s[6]
+        out[i, 10] = math.hypot(math.hypot(y[3] + om * y[1], y[4] - om * y[0]), y[5])
+    return out

@@ -11,9 +11,12 @@ import pytest
 from hsds_mj.environment.gravity import gravity_accel_xyz
 from hsds_mj.flight6dof import Mission, Timesteps, result_of, simulate_6dof
 from hsds_mj.flight6dof import callback as cb
-from hsds_mj.flight6dof.mission import MAIN_NO_SHIELD, STABILISER
+from hsds_mj.flight6dof.mission import ENTRY, MAIN_NO_SHIELD, MAIN_PHASE, PILOT_PHASE, STABILISER
 import hsds_mj
-from hsds_mj.flight6dof.model import DM, MAIN, MODEL_PATH, STAB, check_offsets
+from hsds_mj.constants import R_TITAN_M
+from hsds_mj.flight6dof.model import COVER, DM, MAIN, MODEL_PATH, PILOT, STAB, check_offsets
+from hsds_mj.trajectory.three_dof import ThreeDof
+from hsds_mj.vehicle import configuration as vc
 from hsds_mj.render.scene import MODEL_PATH as RENDER_MODEL_PATH
 from hsds_mj.flight6dof.truth import C_QPOS, C_QVEL, C_T, C_UD
 from hsds_mj.scenario import load_scenario, scenario_with
@@ -50,6 +53,63 @@ def test_compiled_callback_gives_gravity_at_the_dm(calm):
     # Coriolis at 6 km/s is 2 Omega v ~ 0.05 m/s^2, 9 % of gravity there: it must be in
     coriolis = np.linalg.norm(m.d.qfrc_passive[0:3] / m.fm.physical_mass(DM) - g)
     assert coriolis == pytest.approx(2 * m.env.omega_rad_s * np.linalg.norm(np.cross(m.R[:, 2], v)), rel=1e-3)
+
+
+#: (altitude [m], speed [m/s]) of the train in each phase, and the canopy the phase inflates
+FORCE_STATES = {ENTRY: (220e3, 5500.0), PILOT_PHASE: (157e3, 420.0), MAIN_PHASE: (155e3, 200.0),
+                MAIN_NO_SHIELD: (120e3, 50.0), STABILISER: (30e3, 15.0)}
+PHASE_CANOPY = {PILOT_PHASE: (PILOT, vc.PILOT), MAIN_PHASE: (MAIN, vc.MAIN), MAIN_NO_SHIELD: (MAIN, vc.MAIN),
+                STABILISER: (STAB, vc.STAB)}
+
+
+@pytest.mark.parametrize("phase", sorted(FORCE_STATES))
+def test_3dof_and_6dof_give_the_same_aero_and_gravity_force(phase):
+    """Every body of the 6-DoF train at one state (the DM's CoM, its nose into the airflow, no rotation, the
+    phase's canopy mid-inflation, winds on): its passive force, less the rotating frame's inertial
+    forces, is the 3-DoF's mass x (gravity + aerodynamic acceleration) on that state, to 1e-12."""
+    sc = load_scenario()
+    env = build_environment(sc)
+    m = Mission(sc, env)
+    t_s = 5000.0
+    m.configure(phase, t_s)
+    if phase == MAIN_PHASE:
+        m.park(COVER)                    # and the pilot: the 3-DoF carries neither
+    m.place_train(FORCE_STATES[phase][0], FORCE_STATES[phase][1], drift_m_s=(3.0, -1.0))
+    tb = m.fm.table
+    model = ThreeDof(sc, env)
+    tau = 0.0
+    if phase in PHASE_CANOPY:
+        i, k = PHASE_CANOPY[phase]
+        c = vc.V_CANOPY + k * vc.C_STRIDE
+        tau = model.vt[c + vc.C_START] + 0.6 * model.vt[c + vc.C_INFL]
+        tb[m.fm.body(i) + cb.B_T_DEPLOY] = t_s - 0.6 * model.vt[c + vc.C_INFL]
+    model.t0 = t_s - tau
+    p, v = m.d.qpos[0:3].copy(), m.d.qvel[0:3].copy()
+    r_bf = m.r_bf()
+    rot = m.entry_attitude(v - m.wind_world(np.linalg.norm(r_bf) - R_TITAN_M, r_bf), 0.0)
+    quat = np.empty(4)
+    mujoco.mju_mat2Quat(quat, rot.ravel())
+    active = [i for i in range(cb.N_BODY) if tb[m.fm.body(i) + cb.B_ACTIVE] != 0.0]
+    for i in active:
+        m.d.qpos[7 * i:7 * i + 3], m.d.qpos[7 * i + 3:7 * i + 7] = p, quat
+        m.d.qvel[6 * i:6 * i + 3], m.d.qvel[6 * i + 3:6 * i + 6] = v, 0.0
+    m.d.time = t_s
+    mujoco.mj_forward(m.m, m.d)
+    om = env.omega_rad_s * m.R[:, 2]
+    g_w = m.R @ np.array(gravity_accel_xyz(*r_bf))
+    f6, mass = np.zeros(3), 0.0
+    for i in active:
+        mi = tb[m.fm.body(i) + cb.B_MASS]
+        mc = mi + tb[m.fm.body(i) + cb.B_ADDED]
+        f6 += m.d.qfrc_passive[6 * i:6 * i + 3] + mi * np.cross(om, np.cross(om, m.R @ r_bf)) + 2 * mc * np.cross(om, v)
+        mass += mi
+    # the 3-DoF on the same state, its inertial axes on the body-fixed ones at this instant
+    y = np.concatenate([r_bf, m.R.T @ v + np.cross([0.0, 0.0, env.omega_rad_s], r_bf), [mass]])
+    f3 = m.R @ (mass * model.rhs(t_s, y, phase)[3:6])
+    aero3 = m.R @ (mass * np.array(model.aero_state(t_s, y, phase)["accel"]))
+    assert np.linalg.norm(f6 - f3) <= 1e-12 * np.linalg.norm(f3)
+    assert np.linalg.norm(f6 - mass * g_w - aero3) <= 1e-12 * np.linalg.norm(aero3)
+    assert np.linalg.norm(aero3) > 0.1 * mass * np.linalg.norm(g_w)        # the aerodynamics is tested
 
 
 def test_riser_limit_is_a_physical_tension_only_spring(calm):

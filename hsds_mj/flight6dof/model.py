@@ -22,6 +22,7 @@ from ..scenario.schema import Scenario
 from ..surface import resolve_surface
 from ..surface.soil import PENETROMETER_TIP_AREA_M2, SoilParams
 from ..trajectory.setup import FlightEnvironment
+from ..vehicle import configuration as vc
 from . import callback as cb
 
 MODEL_PATH = Path(__file__).resolve().parents[1] / "models" / "huygens.xml"   # shipped in the package
@@ -263,7 +264,8 @@ class FlightModel:
         t[cb.H_WAKE_SPREAD], t[cb.H_OSCILLATION] = v.wake_spread_coefficient, math.radians(v.canopy_oscillation_deg)
         t[cb.H_ENTRY_MODE] = 1.0
         t[cb.H_ENTRY_REF:cb.H_ENTRY_REF + 3] = self.entry_cm_dm()
-        t[cb.H_DM_CDA] = v.dm_cd * 0.25 * math.pi * v.dm_diameter_m ** 2
+        vt = vc.DescentVehicle(v, sc.events, aero).table   # per-phase constants, as the 3-DoF flies them
+        t[cb.H_DM_CDA] = vt[vc.V_DM_CDA]
         t[cb.H_VANE_K] = p.vane_count * p.vane_area_m2 * p.vane_cl_alpha_per_rad * p.vane_radius_m
         t[cb.H_VANE_CANT], t[cb.H_VANE_RADIUS] = math.radians(p.vane_cant_deg), p.vane_radius_m
         t[cb.H_NTENDON:cb.H_NTENDON + 2] = len(LINES), self._tendon_off
@@ -282,21 +284,12 @@ class FlightModel:
             t[b + cb.B_MASS] = masses[i]
         t[self.body(DM) + cb.B_AERO_ON] = 1.0
         t[self.body(SHIELD) + cb.B_CDA] = aero.shield_cd * aero.shield_area_m2
-        t[self.body(COVER) + cb.B_CDA] = p.cover_cd * 0.25 * math.pi * v.entry_diameter_m ** 2
-        ev = sc.events
-        for i, d, cd, t_infl, k_open, line in (
-                (PILOT, v.pilot_diameter_m, v.pilot_cd, ev.pilot_inflated_s, 1.0, v.pilot_line_m),
-                (MAIN, v.main_diameter_m, v.main_cd, ev.main_inflated_s - ev.back_cover_release_s,
-                 v.main_opening_load_factor, v.main_line_m),
-                (STAB, v.stabiliser_diameter_m, v.stabiliser_cd, ev.stabiliser_inflated_s - ev.main_release_s, 1.0,
-                 v.stabiliser_line_m)):
-            b = self.body(i)
-            t[b + cb.B_CD0] = cd * v.chute_cd_scale
-            t[b + cb.B_LINE] = line
-            t[b + cb.B_AREA] = 0.25 * math.pi * d * d
+        t[self.body(COVER) + cb.B_CDA] = p.cover_cd * vc.disk_area_m2(v.entry_diameter_m)
+        for i, k in ((PILOT, vc.PILOT), (MAIN, vc.MAIN), (STAB, vc.STAB)):
+            b, c = self.body(i), vc.V_CANOPY + k * vc.C_STRIDE
+            t[b + cb.B_CD0], t[b + cb.B_LINE], t[b + cb.B_AREA] = vt[c + vc.C_CD0], vt[c + vc.C_LINE], vt[c + vc.C_AREA]
             t[b + cb.B_T_DEPLOY] = math.inf
-            t[b + cb.B_T_INFL] = t_infl
-            t[b + cb.B_OPEN] = k_open
+            t[b + cb.B_T_INFL], t[b + cb.B_OPEN] = vt[c + vc.C_INFL], vt[c + vc.C_OPEN]
 
     def body(self, i: int) -> int:
         """Offset of body ``i``'s block in the table."""

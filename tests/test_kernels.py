@@ -1,0 +1,128 @@
+"""The kernels of hsds_mj.physics, each against its analytic or tabulated reference."""
+import math
+
+import numpy as np
+import pytest
+
+from flight_fixtures import exponential_atmosphere
+from hsds_mj.constants import GM_TITAN_M3_S2, J2_TITAN, J3_TITAN
+from hsds_mj.environment.gravity import gravity_potential
+from hsds_mj.physics.ablation import ablation_rate_kg_s
+from hsds_mj.physics.air import air_at, air_columns, wind_at, wind_columns
+from hsds_mj.physics.entry import drag_lift_areas, entry_coefficients, knudsen_bridge
+from hsds_mj.physics.gravity import gravity_accel_xyz
+from hsds_mj.physics.tables import grid_interp, uniform_interp
+from hsds_mj.vehicle.aero import load_aero_database
+
+RNG = np.random.default_rng(15)
+
+
+# --- gravity ---------------------------------------------------------------------------------
+def test_gravity_is_point_mass_without_zonal_terms():
+    for r in RNG.normal(size=(5, 3)) * 3e6:
+        a = np.array(gravity_accel_xyz(r[0], r[1], r[2], 0.0, 0.0))
+        np.testing.assert_allclose(a, -GM_TITAN_M3_S2 * r / np.linalg.norm(r) ** 3, rtol=1e-14)
+
+
+def test_gravity_is_minus_the_gradient_of_the_zonal_potential():
+    for r in RNG.normal(size=(5, 3)) * 3e6:
+        step = 1.0
+        grad = [(gravity_potential(r + step * e) - gravity_potential(r - step * e)) / (2 * step) for e in np.eye(3)]
+        np.testing.assert_allclose(gravity_accel_xyz(r[0], r[1], r[2], J2_TITAN, J3_TITAN), -np.array(grad),
+                                   rtol=1e-8)
+
+
+# --- table lookups -----------------------------------------------------------------------------
+def test_uniform_lookup_is_exact_on_a_line_extrapolates_or_holds_outside():
+    z0, dz, n = -50.0, 25.0, 9
+    grid = z0 + dz * np.arange(n)
+    values = 3.0 - 0.2 * grid
+    for z in (-50.0, -12.5, 0.0, 60.0, 150.0):                       # nodes and cells
+        assert uniform_interp(values, 0, n, z0, dz, z, False) == pytest.approx(3.0 - 0.2 * z, rel=1e-14)
+        assert uniform_interp(values, 0, n, z0, dz, z, True) == pytest.approx(3.0 - 0.2 * z, rel=1e-14)
+    for z in (-80.0, 400.0):                                           # beyond the grid
+        assert uniform_interp(values, 0, n, z0, dz, z, False) == pytest.approx(3.0 - 0.2 * z, rel=1e-14)
+        assert uniform_interp(values, 0, n, z0, dz, z, True) == values[0 if z < z0 else -1]
+    padded = np.concatenate([np.full(4, np.nan), values])              # an offset into a flat table
+    assert uniform_interp(padded, 4, n, z0, dz, 17.0, False) == uniform_interp(values, 0, n, z0, dz, 17.0, False)
+
+
+def test_gridded_lookup_is_numpy_interp():
+    grid = np.array([0.0, 0.6, 0.9, 1.2, 5.0, 50.0])
+    col1, col2 = RNG.normal(size=grid.size), RNG.normal(size=grid.size)
+    table = np.concatenate([[7.0], grid, col1, col2])
+    for x in np.concatenate([[-1.0, 100.0], grid, RNG.uniform(0.0, 50.0, 20)]):
+        assert grid_interp(table, 1, grid.size, x, 1) == pytest.approx(np.interp(x, grid, col1), rel=1e-14, abs=1e-15)
+        assert grid_interp(table, 1, grid.size, x, 2) == pytest.approx(np.interp(x, grid, col2), rel=1e-14, abs=1e-15)
+
+
+# --- air and wind ------------------------------------------------------------------------------
+def test_air_of_an_isothermal_exponential_atmosphere_is_exact_and_continues_above_the_table():
+    """Log-linear interpolation of an exponential is exact, beyond the top (1600 km) too."""
+    h_scale, rho0 = 40e3, 5.0
+    atm = exponential_atmosphere(rho0_kg_m3=rho0, scale_height_m=h_scale, sound_m_s=200.0)
+    cols = air_columns(atm)
+    n, z0, dz = len(atm.altitude_m), float(atm.altitude_m[0]), float(atm.altitude_m[1] - atm.altitude_m[0])
+    for h in (0.0, 1234.5, 158e3, 1.2e6, 1.65e6, -300.0):
+        rho, a, lam = air_at(cols, 0, n, z0, dz, h)
+        assert rho == pytest.approx(rho0 * math.exp(-h / h_scale), rel=1e-9)
+        assert lam == pytest.approx(1e-9 / (rho0 * math.exp(-h / h_scale)), rel=1e-9)
+        assert a == 200.0
+
+
+def test_wind_of_a_linear_profile_is_exact_and_held_outside():
+    from types import SimpleNamespace
+    z = np.arange(0.0, 10001.0, 50.0)
+    w = SimpleNamespace(altitude_m=z, east_m_s=1.0 + 0.002 * z, north_m_s=-0.5 + 0.0 * z, up_m_s=1e-4 * z)
+    cols = wind_columns(w)
+    for h, expect in ((1234.0, (1.0 + 2.468, -0.5, 0.1234)), (-10.0, (1.0, -0.5, 0.0)),
+                      (2e4, (21.0, -0.5, 1.0))):
+        np.testing.assert_allclose(wind_at(cols, 0, z.size, 0.0, 50.0, h), expect, rtol=1e-13, atol=1e-15)
+
+
+# --- entry aerodynamics ---------------------------------------------------------------------
+def test_knudsen_bridge_is_the_databases_sine_squared():
+    """huygens_aedb.toml: C = C_cont + (C_fm - C_cont) sin^2(pi/8 (3 + log10 Kn)) over log10 Kn in [-3, 1]."""
+    for kn in (1e-6, 1e-3, 3e-3, 0.1, 1.0, 5.0, 10.0, 1e4):
+        lk = min(max(math.log10(kn), -3.0), 1.0)
+        assert knudsen_bridge(kn, -3.0, 1.0) == pytest.approx(math.sin(math.pi / 8 * (3 + lk)) ** 2, abs=1e-15)
+    assert knudsen_bridge(0.0, -3.0, 1.0) == 0.0
+
+
+def test_entry_coefficients_at_the_table_nodes():
+    aero = load_aero_database()
+    t, na, mo, nm = aero.table, len(aero.aoa_grid_deg), aero.mach_offset, len(aero.mach_grid)
+    args = (t, 0, na, mo, nm, aero.log10_kn_cont, aero.log10_kn_fm, aero.static_margin_d)
+    for k, aoa in enumerate(aero.aoa_grid_deg):
+        for j, mach in enumerate(aero.mach_grid):
+            ca, cn, cm = entry_coefficients(*args, 1.0, 1e-6, mach, aoa)            # continuum
+            assert ca == pytest.approx(aero.ca_cont[k] * aero.ca_mach_factor[j], rel=1e-14)
+            assert cn == pytest.approx(aero.cn_cont[k], rel=1e-14, abs=0.0)
+            assert cm == pytest.approx(-aero.static_margin_d * aero.cn_cont[k], rel=1e-14, abs=0.0)
+        ca, cn, _ = entry_coefficients(*args, 1.3, 100.0, 20.0, aoa)                   # free-molecular, scaled
+        assert (ca, cn) == pytest.approx((1.3 * aero.ca_fm[k], aero.cn_fm[k]), rel=1e-14)
+        ca_m, cn_m, cm_m = entry_coefficients(*args, 1.0, 0.05, 20.0, -aoa)          # CN odd, CA even in alpha
+        ca_p, cn_p, cm_p = entry_coefficients(*args, 1.0, 0.05, 20.0, aoa)
+        assert (ca_m, cn_m, cm_m) == (ca_p, -cn_p, -cm_p)
+    assert aero.entry_coefficients(0.05, 20.0, 7.5) == entry_coefficients(*args, 1.0, 0.05, 20.0, 7.5)
+
+
+def test_drag_and_lift_areas_rotate_the_body_axis_coefficients():
+    assert drag_lift_areas(1.5, 0.2, 0.0, 5.73) == pytest.approx((1.5 * 5.73, 0.2 * 5.73), rel=1e-15)
+    cd, cl = drag_lift_areas(1.5, 0.2, math.radians(12.0), 2.0)
+    assert math.hypot(cd, cl) == pytest.approx(2.0 * math.hypot(1.5, 0.2), rel=1e-14)
+    assert math.atan2(cl, cd) == pytest.approx(math.atan2(0.2, 1.5) - math.radians(12.0), rel=1e-13)
+
+
+# --- ablation --------------------------------------------------------------------------------
+def test_ablation_law_integrates_to_the_log_mass_ratio_of_an_all_drag_deceleration():
+    """dm/dt = -sigma D v with D = m a, dv/dt = -a: ln(m0 / m) = sigma (v0^2 - v^2) / 2."""
+    sigma, a, m, v = 2e-8, 100.0, 320.0, 6000.0
+    dt = 1e-3
+    m0 = m
+    while v > 100.0:                       # midpoint rule, exact to O(dt^2)
+        dm = ablation_rate_kg_s(sigma, m * a, v - 0.5 * a * dt) * dt
+        m += ablation_rate_kg_s(sigma, (m + 0.5 * dm) * a, v - 0.5 * a * dt) * dt
+        v -= a * dt
+    assert math.log(m0 / m) == pytest.approx(sigma * (6000.0 ** 2 - v ** 2) / 2, rel=1e-6)
+    assert ablation_rate_kg_s(sigma, 1e4, 5e3) == -sigma * 1e4 * 5e3

@@ -38,14 +38,18 @@ def test_allen_eggers_peak_deceleration():
     assert s["vrel"] == pytest.approx(v_e * math.exp(-0.5), rel=0.01)
 
 
+def _vacuum_entry():
+    """The default entry state over a non-rotating Titan without air."""
+    sc = load_scenario()
+    env = analytic_environment(omega_rad_s=0.0)
+    r0, v0 = td.entry_state_q(sc, env)
+    return td.ThreeDof(sc, env, aero=False), np.concatenate([r0, v0, [320.0]])
+
+
 def test_energy_and_angular_momentum_conserved_without_atmosphere():
     """No air: specific energy and the polar angular momentum (the J2/J3 field is axisymmetric) are
     constants of the motion in the inertial frame, from the interface to the surface."""
-    sc = load_scenario()
-    env = analytic_environment(omega_rad_s=0.0)
-    model = td.ThreeDof(sc, env, aero=False)
-    r0, v0 = td.entry_state_q(sc, env)
-    y0 = np.concatenate([r0, v0, [320.0]])
+    model, y0 = _vacuum_entry()
     sol = td._solve(model, 0, 0.0, 5000.0, y0, eom.EVENTS_SURFACE)
     assert sol.t_events[0].size == 1
     r, v = sol.y[:3], sol.y[3:6]
@@ -72,11 +76,7 @@ def _scipy_dop853(model, phase, t_a, t_b, y0, events):
 def test_compiled_dop853_takes_scipys_steps_in_vacuum():
     """Without air (a smooth field) the compiled integrator and SciPy's take the same steps: same step count
     and evaluations, the same surface crossing and state to rounding."""
-    sc = load_scenario()
-    env = analytic_environment(omega_rad_s=0.0)
-    model = td.ThreeDof(sc, env, aero=False)
-    r0, v0 = td.entry_state_q(sc, env)
-    y0 = np.concatenate([r0, v0, [320.0]])
+    model, y0 = _vacuum_entry()
     leg = td._solve(model, 0, 0.0, 5000.0, y0, eom.EVENTS_SURFACE)
     ref = _scipy_dop853(model, 0, 0.0, 5000.0, y0, eom.EVENTS_SURFACE)
     assert (len(leg.t), leg.nfev) == (len(ref.t), ref.nfev)

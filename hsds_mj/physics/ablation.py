@@ -1,8 +1,8 @@
 """Ablation of the heat shield (the one home of the rule).
 
 dm/dt = −σ D v: the classical single-parameter ablation law in S1's σ form, with the drag force D [N]
-and the airspeed v [m/s], so that σ [s²/m²] is the ablation coefficient. With D = −m dv/dt it integrates to ln(m0/m) = σ (v0² − v²) / 2 for an all-drag
-deceleration (the first guess of the 3-DoF's calibration).
+and the airspeed v [m/s], so that σ [s²/m²] is the ablation coefficient. With D = −m dv/dt it integrates
+to ln(m0/m) = σ (v0² − v²) / 2 for an all-drag deceleration (the first guess of the 3-DoF's calibration).
 """
 from __future__ import annotations
 

@@ -113,6 +113,17 @@ def _brentq(events, e, xa, xb, ts, hs, ys, fs, k, phase, p, air, vt, tmp):
 
 
 @numba.njit(cache=True)
+def _stage(K, s, A, C, t, y, h, phase, p, air, vt, tmp):
+    """Stage ``s`` of the step (t, y, h): K[s] = f(t + c_s h, y + h sum_i a_si K[i])."""
+    for j in range(N):
+        acc = 0.0
+        for i in range(s):
+            acc += K[i, j] * A[s, i]
+        tmp[j] = y[j] + acc * h
+    rhs(t + C[s] * h, tmp, phase, p, air, vt, K[s])
+
+
+@numba.njit(cache=True)
 def _grow(a, n):
     b = np.empty((n,) + a.shape[1:])
     b[:a.shape[0]] = a
@@ -173,12 +184,7 @@ def integrate_leg(t_a, t_b, y0, phase, events, p, air, vt, rtol, atol, A, B, C, 
             h_abs = abs(h)
             K[0] = f
             for s in range(1, N_STAGES):
-                for j in range(N):
-                    acc = 0.0
-                    for i in range(s):
-                        acc += K[i, j] * A[s, i]
-                    dy[j] = y[j] + acc * h
-                rhs(t + C[s] * h, dy, phase, p, air, vt, K[s])
+                _stage(K, s, A, C, t, y, h, phase, p, air, vt, dy)
             for j in range(N):
                 acc = 0.0
                 for i in range(N_STAGES):
@@ -212,12 +218,7 @@ def integrate_leg(t_a, t_b, y0, phase, events, p, air, vt, rtol, atol, A, B, C, 
             ts, hs, ys, fs = _grow(ts, cap), _grow(hs, cap), _grow(ys, cap), _grow(fs, cap)
         # dense output of the accepted step (three more stages)
         for s in range(N_STAGES + 1, N_STAGES_EXTENDED):
-            for j in range(N):
-                acc = 0.0
-                for i in range(s):
-                    acc += K[i, j] * A[s, i]
-                dy[j] = y[j] + acc * h
-            rhs(t + C[s] * h, dy, phase, p, air, vt, K[s])
+            _stage(K, s, A, C, t, y, h, phase, p, air, vt, dy)
         nfev += N_STAGES_EXTENDED - N_STAGES - 1
         for j in range(N):
             delta = y_new[j] - y[j]

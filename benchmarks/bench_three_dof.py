@@ -2,7 +2,8 @@
 dispersion (default 200), with ratios measured in the same run: the right-hand-side evaluations of the
 mission (the ablation refits included), the mission's wall time per evaluation, and that against one call
 of the bare compiled gravity kernel (physics/gravity.py) from compiled code. The first call's numba
-compilation (or cache load) is timed separately.
+compilation (or cache load) is timed separately; the process CPU time of the mission is printed beside its
+wall time.
 
     python benchmarks/bench_three_dof.py [--samples N]
 """
@@ -37,11 +38,12 @@ def main():
     t = time.perf_counter()
     simulate_3dof(sc)                                   # compile (or load the numba cache), warm the tables
     first = time.perf_counter() - t
-    walls = []
+    walls, cpus = [], []
     for _ in range(5):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         r = simulate_3dof(sc)
         walls.append(time.perf_counter() - t)
+        cpus.append(time.process_time() - c)
     wall = min(walls)
     flown = r.summary["t0_after_interface_s"] + r.summary["descent_duration_s"]
     nfev = r.extra["nfev"]
@@ -50,7 +52,8 @@ def main():
     t = time.perf_counter()
     _gravity_loop(k, 2.6e6, 1e5, -4e5)
     t_grav = (time.perf_counter() - t) / k
-    print(f"default 3-DoF mission in-process: {wall:.3f} s (best of 5; median {np.median(walls):.3f} s; first call "
+    print(f"default 3-DoF mission in-process: {wall:.3f} s (best of 5; median {np.median(walls):.3f} s; CPU "
+          f"{min(cpus):.3f} s, less inflated than wall time on a loaded machine; first call "
           f"with compilation/cache load {first:.2f} s), {flown:.0f} s flown, {nfev} RHS evaluations, "
           f"{1e6 * wall / nfev:.2f} us of mission per evaluation = {wall / nfev / t_grav:.0f}x a bare compiled "
           f"gravity kernel call ({1e9 * t_grav:.1f} ns)")

@@ -99,9 +99,9 @@ class Flight:
         for i in np.unique(leg_of):
             sel = (leg_of == i) & (t < self.t_impact)
             if sel.any():
-                sol = self.legs[i].sol
-                states = sol.sol(np.minimum(t[sel], sol.t[-1]))
-                h[sel] = [self.model.altitude(y) for y in states.T]
+                leg = self.legs[i]
+                states = leg.at(np.minimum(t[sel], leg.t[-1]))
+                h[sel] = [self.model.altitude(y) for y in states]
         return h
 
     def crossing(self, altitude_m: float) -> float:
@@ -110,14 +110,14 @@ class Flight:
             return self.descent_duration_s
         for n, leg in enumerate(self.legs):
             if n not in self._step_altitudes:
-                self._step_altitudes[n] = np.array([self.model.altitude(y) for y in leg.sol.y.T])
+                self._step_altitudes[n] = np.array([self.model.altitude(y) for y in leg.y.T])
             below = np.flatnonzero(self._step_altitudes[n] <= altitude_m)
             if below.size:
                 i = int(below[0])
                 if i == 0:
-                    return leg.sol.t[0] - self.t0
-                t = brentq(lambda s: self.model.altitude(leg.sol.sol(s)) - altitude_m, leg.sol.t[i - 1],
-                           leg.sol.t[i], xtol=1e-9, rtol=1e-14)
+                    return leg.t[0] - self.t0
+                t = brentq(lambda s: self.model.altitude(leg.at(s)) - altitude_m, leg.t[i - 1],
+                           leg.t[i], xtol=1e-9, rtol=1e-14)
                 return t - self.t0
         return self.descent_duration_s
 

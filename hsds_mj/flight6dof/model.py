@@ -17,10 +17,12 @@ import numpy as np
 
 from ..constants import R_TITAN_M
 from ..environment.gravity import gravity_accel_xyz
+from ..physics.air import air_columns, wind_columns
 from ..scenario.schema import Scenario
 from ..surface import resolve_surface
 from ..surface.soil import PENETROMETER_TIP_AREA_M2, SoilParams
 from ..trajectory.setup import FlightEnvironment
+from ..vehicle import configuration as vc
 from . import callback as cb
 
 MODEL_PATH = Path(__file__).resolve().parents[1] / "models" / "huygens.xml"   # shipped in the package
@@ -235,9 +237,7 @@ class FlightModel:
         self._atm_off = cb.N_HEADER
         self._wind_off = self._atm_off + 3 * len(atm.altitude_m)
         self._aoa_off = self._wind_off + 3 * len(w.altitude_m)
-        self._mach_off = self._aoa_off + 5 * len(aero.aoa_grid_deg)
-        self._cmach_off = self._mach_off + 2 * len(aero.mach_grid)
-        self._tendon_off = self._cmach_off + 2 * len(aero.canopy_mach_grid)
+        self._tendon_off = self._aoa_off + len(aero.table)
         self._body_off = self._tendon_off + len(LINES) * cb.T_STRIDE
         return self._body_off + len(BODIES) * cb.B_STRIDE
 
@@ -247,26 +247,15 @@ class FlightModel:
         t[:] = 0.0
         t[cb.H_LEN] = len(t)
         t[cb.H_OMEGA] = env.omega_rad_s
-        za = atm.altitude_m
+        za, zw = atm.altitude_m, w.altitude_m
         t[cb.H_ATM:cb.H_ATM + 4] = za[0], za[1] - za[0], len(za), self._atm_off
-        n = len(za)
-        t[self._atm_off:self._atm_off + n] = np.log(atm.density_kg_m3)
-        t[self._atm_off + n:self._atm_off + 2 * n] = atm.speed_of_sound_m_s
-        t[self._atm_off + 2 * n:self._atm_off + 3 * n] = np.log(atm.mean_free_path_m)
-        zw = w.altitude_m
-        n = len(zw)
-        t[cb.H_WIND:cb.H_WIND + 4] = zw[0], zw[1] - zw[0], n, self._wind_off
-        t[self._wind_off:self._wind_off + 3 * n] = np.concatenate([w.east_m_s, w.north_m_s, w.up_m_s])
-        n = len(aero.aoa_grid_deg)
-        t[cb.H_AOA:cb.H_AOA + 2] = n, self._aoa_off
-        t[self._aoa_off:self._aoa_off + 5 * n] = np.concatenate(
-            [aero.aoa_grid_deg, aero.ca_fm, aero.cn_fm, aero.ca_cont, aero.cn_cont])
-        n = len(aero.mach_grid)
-        t[cb.H_MACH:cb.H_MACH + 2] = n, self._mach_off
-        t[self._mach_off:self._mach_off + 2 * n] = np.concatenate([aero.mach_grid, aero.ca_mach_factor])
-        n = len(aero.canopy_mach_grid)
-        t[cb.H_CMACH:cb.H_CMACH + 2] = n, self._cmach_off
-        t[self._cmach_off:self._cmach_off + 2 * n] = np.concatenate([aero.canopy_mach_grid, aero.canopy_mach_factor])
+        t[self._atm_off:self._atm_off + 3 * len(za)] = air_columns(atm)
+        t[cb.H_WIND:cb.H_WIND + 4] = zw[0], zw[1] - zw[0], len(zw), self._wind_off
+        t[self._wind_off:self._wind_off + 3 * len(zw)] = wind_columns(w)
+        t[cb.H_AOA:cb.H_AOA + 2] = len(aero.aoa_grid_deg), self._aoa_off
+        t[cb.H_MACH:cb.H_MACH + 2] = len(aero.mach_grid), self._aoa_off + aero.mach_offset
+        t[cb.H_CMACH:cb.H_CMACH + 2] = len(aero.canopy_mach_grid), self._aoa_off + aero.canopy_mach_offset
+        t[self._aoa_off:self._aoa_off + len(aero.table)] = aero.table
         t[cb.H_ENTRY_AREA], t[cb.H_ENTRY_LENGTH] = aero.entry_area_m2, aero.entry_length_m
         t[cb.H_LKN], t[cb.H_LKN + 1] = aero.log10_kn_cont, aero.log10_kn_fm
         t[cb.H_STATIC_MARGIN], t[cb.H_CMQ] = aero.static_margin_d, aero.cmq
@@ -275,7 +264,8 @@ class FlightModel:
         t[cb.H_WAKE_SPREAD], t[cb.H_OSCILLATION] = v.wake_spread_coefficient, math.radians(v.canopy_oscillation_deg)
         t[cb.H_ENTRY_MODE] = 1.0
         t[cb.H_ENTRY_REF:cb.H_ENTRY_REF + 3] = self.entry_cm_dm()
-        t[cb.H_DM_CDA] = v.dm_cd * 0.25 * math.pi * v.dm_diameter_m ** 2
+        vt = vc.DescentVehicle(v, sc.events, aero).table   # per-phase constants, as the 3-DoF flies them
+        t[cb.H_DM_CDA] = vt[vc.V_DM_CDA]
         t[cb.H_VANE_K] = p.vane_count * p.vane_area_m2 * p.vane_cl_alpha_per_rad * p.vane_radius_m
         t[cb.H_VANE_CANT], t[cb.H_VANE_RADIUS] = math.radians(p.vane_cant_deg), p.vane_radius_m
         t[cb.H_NTENDON:cb.H_NTENDON + 2] = len(LINES), self._tendon_off
@@ -294,21 +284,12 @@ class FlightModel:
             t[b + cb.B_MASS] = masses[i]
         t[self.body(DM) + cb.B_AERO_ON] = 1.0
         t[self.body(SHIELD) + cb.B_CDA] = aero.shield_cd * aero.shield_area_m2
-        t[self.body(COVER) + cb.B_CDA] = p.cover_cd * 0.25 * math.pi * v.entry_diameter_m ** 2
-        ev = sc.events
-        for i, d, cd, t_infl, k_open, line in (
-                (PILOT, v.pilot_diameter_m, v.pilot_cd, ev.pilot_inflated_s, 1.0, v.pilot_line_m),
-                (MAIN, v.main_diameter_m, v.main_cd, ev.main_inflated_s - ev.back_cover_release_s,
-                 v.main_opening_load_factor, v.main_line_m),
-                (STAB, v.stabiliser_diameter_m, v.stabiliser_cd, ev.stabiliser_inflated_s - ev.main_release_s, 1.0,
-                 v.stabiliser_line_m)):
-            b = self.body(i)
-            t[b + cb.B_CD0] = cd * v.chute_cd_scale
-            t[b + cb.B_LINE] = line
-            t[b + cb.B_AREA] = 0.25 * math.pi * d * d
+        t[self.body(COVER) + cb.B_CDA] = p.cover_cd * vc.disk_area_m2(v.entry_diameter_m)
+        for i, k in ((PILOT, vc.PILOT), (MAIN, vc.MAIN), (STAB, vc.STAB)):
+            b, c = self.body(i), vc.V_CANOPY + k * vc.C_STRIDE
+            t[b + cb.B_CD0], t[b + cb.B_LINE], t[b + cb.B_AREA] = vt[c + vc.C_CD0], vt[c + vc.C_LINE], vt[c + vc.C_AREA]
             t[b + cb.B_T_DEPLOY] = math.inf
-            t[b + cb.B_T_INFL] = t_infl
-            t[b + cb.B_OPEN] = k_open
+            t[b + cb.B_T_INFL], t[b + cb.B_OPEN] = vt[c + vc.C_INFL], vt[c + vc.C_OPEN]
 
     def body(self, i: int) -> int:
         """Offset of body ``i``'s block in the table."""

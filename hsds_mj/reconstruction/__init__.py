@@ -23,6 +23,11 @@ __all__ = ["reconstruct", "reconstruct_dataset"]
 
 #: Seconds after the later of the PPI and DWE starts at which the descent solution takes over (E).
 HANDOVER_AFTER_S = 15.0
+#: Highest altitude [m] of the descent solution: it takes over no earlier than the hydrostatic altitude
+#: of the pressure bins falls below it, as the DTWG's descent phase started at ~145 km (FACTS §5, S27).
+#: Above, the two HASI tables meet without hydrostatic balance in the truth atmosphere (hasi2005.py); a
+#: descent fusion started inside that layer carried ~20 m into 110-140 km (noise-free default, measured).
+DESCENT_START_M = 145.0e3
 #: Length of the overlap used to adjust the initial state [s after the handover] (E).
 OVERLAP_S = 240.0
 #: Entry-arc altitude error not from accelerometer noise [m] (E: the DWE wind extrapolated above its
@@ -38,8 +43,6 @@ MERGE_TOLERANCE = np.array([10.0, 10.0, 10.0, 0.01, 0.01, 0.01])
 #: Events that change the canopy configuration (a new ballistic factor after each) and events whose
 #: transients the drag law does not follow (the measured deceleration is used within EVENT_WINDOW_S).
 CONFIG_EVENTS = ("front_shield_release", "main_release")
-#: Longest stretch of one ballistic factor [s] (None: one per configuration).
-BETA_SEGMENT_S = None
 MASK_EVENTS = ("front_shield_release", "main_release", "stabiliser_inflated")
 #: Descent deceleration: a sensor sample weighing under this fraction of the best at its epoch is left
 #: out (E: the X piezo under the canopy, 1/120 of the servo's weight, improves the sigma by 0.4 % but its
@@ -75,18 +78,6 @@ def _per_node(acc: pd.DataFrame, grid):
     return np.where(gap, np.nan, a), np.where(gap, np.nan, s)
 
 
-def _beta_segments(grid, config_epochs):
-    """Index of the ballistic factor at each node: one per canopy configuration, each split into
-    segments of at most BETA_SEGMENT_S."""
-    bounds = np.sort(np.asarray(config_epochs, float))
-    edges = np.concatenate(([grid[0]], bounds[(bounds > grid[0]) & (bounds < grid[-1])], [grid[-1] + 1.0]))
-    cuts = []
-    for a, b in zip(edges[:-1], edges[1:]):
-        n = max(1, int(math.ceil((b - a) / BETA_SEGMENT_S))) if BETA_SEGMENT_S else 1
-        cuts += list(a + (b - a) * np.arange(1, n) / n) + [b]
-    return np.unique(np.searchsorted(np.array(cuts[:-1]), grid), return_inverse=True)[1]
-
-
 def reconstruct_dataset(directory) -> tuple[pd.DataFrame, dict]:
     """The reconstructed trajectory and atmosphere (the truth's column names) and the figures of the
     solution (impact epoch, adjusted state). Reads no truth."""
@@ -115,6 +106,9 @@ def reconstruct_dataset(directory) -> tuple[pd.DataFrame, dict]:
 
     # descent grid (1 s, ending at the impact) and the per-node deceleration
     t_hand = max(float(ppi["et_s"].min()), float(dwe["et_s"].min())) + HANDOVER_AFTER_S
+    below = np.flatnonzero(z_desc < DESCENT_START_M)
+    if below.size:
+        t_hand = max(t_hand, float(tb[below[0]]))
     acc = entry.axial_deceleration(d)
     n = int(math.floor(t_imp - t_hand))
     grid = t_imp - np.arange(n, -1, -1, dtype=float)
@@ -123,7 +117,8 @@ def reconstruct_dataset(directory) -> tuple[pd.DataFrame, dict]:
     event_mask = np.zeros(len(grid), bool)
     for e in marks:
         event_mask |= np.abs(grid - e) < merge.EVENT_WINDOW_S
-    config = _beta_segments(grid, [ev[k] for k in CONFIG_EVENTS if k in ev])
+    config = np.searchsorted(np.sort([ev[k] for k in CONFIG_EVENTS if k in ev]), grid)
+    config = np.unique(config, return_inverse=True)[1]
     tg = temp_fn(grid)
     xcg, xag = xch4_fn(grid), xar_fn(grid)
     u_wind = np.interp(grid, dwe["et_s"], dwe["value"])

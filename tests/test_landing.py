@@ -198,23 +198,24 @@ def test_default_landing_is_the_real_one(default_mission):
     12 cm hole, out of it onto the flat, a 30-40 cm slide, five-ish wobbles each about half the one before,
     at rest within ~10 s, resting within 3 deg of upright. The surface-layer meridional wind was calibrated
     to the slide and the damp-sand unloading modulus to the bounce (docs/surface.md); the rest are
-    predictions. Not met, and not asserted: the tilt the slide ends with (S7 ~10 deg; here ~17 deg)."""
+    predictions. Not met, and not asserted: the tilt the slide ends with (S7 ~10 deg; here ~17 deg).
+    (Impact 4.56 m/s since the canopies' wake loss; the wind refitted on the as-flown landing, 4.58 m/s.)"""
     table = TouchdownResult.of(default_mission).comparison().set_index("key")
     assert table.drop(index="slide_end_tilt_deg")["agrees"].all(), table
     assert 5.0 < table.loc["slide_end_tilt_deg", "simulated"] < 25.0
 
 
 def test_the_touchdown_tool_reflies_the_flown_landing(default_mission):
-    """touchdown_state reads the default flight's contact state (0.35 E / 0.60 S m/s, 4.36 m/s down, 0.33 deg,
-    2.9 rpm); the DM alone dropped in that state, in the site's winds, lands as the flight did: same
+    """touchdown_state reads the default flight's contact state (0.35 E / 0.64 S m/s, 4.56 m/s down, 0.36 deg,
+    3.1 rpm); the DM alone dropped in that state, in the site's winds, lands as the flight did: same
     wobble count, slide within 2 cm, slide-end tilt within 0.5 deg, rest within 0.5 s, resting tilt within
     0.2 deg. (The lean's azimuth matters: the pulse's righting moment and the spin turn the 0.33 deg into
     a ~6 deg lean whose direction decides where the probe comes down on the rim; a lean toward the east
     instead gives 3 wobbles and rest at 5.8 s.)"""
     state = touchdown_state(default_mission)
-    assert state["drift_m_s"] == pytest.approx((0.35, -0.60), abs=0.01)
-    assert state["speed_m_s"] == pytest.approx(4.36, abs=0.01) and state["tilt_deg"] == pytest.approx(0.33, abs=0.01)
-    assert state["spin_rpm"] == pytest.approx(2.94, abs=0.01)
+    assert state["drift_m_s"] == pytest.approx((0.35, -0.64), abs=0.01)
+    assert state["speed_m_s"] == pytest.approx(4.56, abs=0.01) and state["tilt_deg"] == pytest.approx(0.36, abs=0.01)
+    assert state["spin_rpm"] == pytest.approx(3.07, abs=0.01)
     flown = TouchdownResult.of(default_mission).figures()
     again = touchdown(default_mission.sc, **state, still_air=False).figures()
     assert again["wobbles"] == flown["wobbles"]

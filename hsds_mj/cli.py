@@ -13,13 +13,20 @@ from pathlib import Path
 from .errors import InputError, SimulationError
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (exit 2), like every other bad input."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def _scenario_arg(p):
     p.add_argument("scenario", nargs="?", default=None,
                    help="scenario TOML (default: the packaged HSDS v3.1-like Huygens scenario)")
 
 
 def _parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="hsds", description="Huygens Synthetic Dataset regenerator (hsds-mj).")
+    ap = _Parser(prog="hsds", description="Huygens Synthetic Dataset regenerator (hsds-mj).")
     sub = ap.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("generate", help="simulate, sense and write a dataset folder")
@@ -27,7 +34,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, help="dataset folder to write")
     p.add_argument("--seed", type=int, default=None, help="master seed (overrides the scenario's)")
     p.add_argument("--dof", type=int, choices=(3, 6), default=None, help="3 or 6 degrees of freedom")
-    p.add_argument("--overwrite", action="store_true", help="replace an existing folder")
+    p.add_argument("--overwrite", action="store_true", help="replace a folder hsds-mj wrote (never any other)")
     p.add_argument("--quiet", action="store_true", help="no progress output")
     p.add_argument("--from-campaign", default=None, metavar="DIR",
                    help="replay run --run K of the campaign in DIR exactly (no SCENARIO, --seed or --dof)")
@@ -38,7 +45,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default=None, help="folder to write (omit with --samples)")
     p.add_argument("--dof", type=int, choices=(3, 6), default=None)
     p.add_argument("--seed", type=int, default=None)
-    p.add_argument("--overwrite", action="store_true")
+    p.add_argument("--overwrite", action="store_true", help="replace a folder hsds-mj wrote (never any other)")
     p.add_argument("--samples", type=int, default=0,
                    help="fly N dispersed samples from [uncertainty] and print the spread instead")
     p.add_argument("--quiet", action="store_true")
@@ -47,6 +54,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("model", help="hasi2005, yelle1997-min, yelle1997-rec or yelle1997-max")
     p.add_argument("--csv", default=None, help="write the table here (default: stdout)")
     p.add_argument("--plot", default=None, help="write a PNG of the profiles")
+    p.add_argument("--overwrite", action="store_true", help="replace existing --csv / --plot files")
 
     p = sub.add_parser("tune-impact", help="fit surface parameters to a deceleration profile")
     p.add_argument("--target", required=True, help="CSV with time_s, decel_m_s2[, sigma_m_s2]")
@@ -57,6 +65,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--speed-m-s", type=float, default=None, help="impact speed (default: the presets' reference)")
     p.add_argument("--fit", default=None,
                    help="comma-separated parameter names to fit (default: the preset's strengths and modulus)")
+    p.add_argument("--overwrite", action="store_true", help="replace existing --out / --plot files")
 
     p = sub.add_parser("touchdown", help="drop the descent module onto a surface (6-DoF) and compare the landing "
                                          "with the real one")
@@ -78,6 +87,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--duration-s", type=float, default=12.0, help="flown time from the drop (default 12)")
     p.add_argument("--out", default=None, help="CSV of the motion from first contact")
     p.add_argument("--json", action="store_true", help="print every figure as JSON instead of the table")
+    p.add_argument("--overwrite", action="store_true", help="replace an existing --out file")
 
     p = sub.add_parser("render", help="offscreen MP4 time-lapse of the descent (and PNG stills at events)")
     p.add_argument("source", nargs="?", default=None,
@@ -92,6 +102,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--duration", type=float, default=None,
                    help="video length in seconds (default: the pacing that fits the mission into 3 minutes)")
     p.add_argument("--stills", default=None, help="folder for one PNG at every event in the window")
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace an existing --out file and a --stills folder hsds-mj wrote")
     p.add_argument("--quiet", action="store_true")
     p = sub.add_parser("validate", help="consistency checks of a dataset (report on stdout and in DIR/validation.json)")
     p.add_argument("dir", help="dataset folder")
@@ -100,6 +112,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("dir", help="dataset folder")
     p.add_argument("--out", required=True, help="folder for trajectory.csv, comparison.json and plots")
     p.add_argument("--aoa", action="store_true", help="also try to retrieve the entry angle of attack")
+    p.add_argument("--overwrite", action="store_true", help="replace a folder hsds-mj wrote (never any other)")
     from .campaign.runner import add_campaign_parser
     add_campaign_parser(sub)
     return ap
@@ -114,7 +127,7 @@ def _cmd_validate(a):
 
 def _cmd_reconstruct(a):
     from .reconstruction import reconstruct
-    figures = reconstruct(a.dir, a.out, aoa=a.aoa)
+    figures = reconstruct(a.dir, a.out, aoa=a.aoa, overwrite=a.overwrite)
     print(json.dumps(figures, indent=1, sort_keys=True))
     return 0
 
@@ -147,41 +160,47 @@ def _cmd_simulate(a):
         return 0
     if not a.out:
         raise InputError("<command line>", "--out", None, "a folder to write (or --samples N)")
-    result = simulate(a.scenario, out=a.out, dof=a.dof, seed=a.seed, overwrite=a.overwrite)
+    result = simulate(a.scenario, out=a.out, dof=a.dof, seed=a.seed, overwrite=a.overwrite, progress=not a.quiet)
     print(json.dumps(result.summary, indent=1, sort_keys=True))
     return 0
 
 
 def _cmd_atmosphere(a):
     from .environment.atmosphere import ATMOSPHERE_MODELS, atmosphere_dataframe, plot_atmosphere
+    from .io.files import check_file, write_atomic
     if a.model not in ATMOSPHERE_MODELS:
         raise InputError("<command line>", "MODEL", a.model, f"one of {', '.join(ATMOSPHERE_MODELS)}")
+    for key, path in (("--csv", a.csv), ("--plot", a.plot)):
+        if path:
+            check_file(path, a.overwrite, key)
     df = atmosphere_dataframe(a.model)
     if a.csv:
-        df.to_csv(a.csv, index=False, float_format="%.8g")
+        write_atomic(a.csv, lambda p: df.to_csv(p, index=False, float_format="%.8g"), a.overwrite)
     else:
         df.to_csv(sys.stdout, index=False, float_format="%.8g")
     if a.plot:
-        plot_atmosphere(df, Path(a.plot))
+        write_atomic(a.plot, lambda p: plot_atmosphere(df, p), a.overwrite)
     return 0
 
 
 def _cmd_tune_impact(a):
     import pandas as pd
 
+    from .io.files import check_file, write_atomic
     from .surface import plot_fit, tune_impact, write_params_toml
+    for key, path in (("--out", a.out), ("--plot", a.plot)):
+        if path:
+            check_file(path, a.overwrite, key)
     try:
         target = pd.read_csv(a.target)
     except (OSError, ValueError) as exc:
-        raise InputError(a.target, "<file>", str(exc), "a readable CSV with time_s, decel_m_s2[, sigma_m_s2]") from None
-    missing = [c for c in ("time_s", "decel_m_s2") if c not in target.columns]
-    if missing:
-        raise InputError(a.target, missing[0], "missing", "columns time_s, decel_m_s2[, sigma_m_s2]")
+        reason = getattr(exc, "strerror", None) or str(exc).splitlines()[0]
+        raise InputError(a.target, "--target", reason, "a readable CSV with time_s, decel_m_s2[, sigma_m_s2]") from None
     kw = {"fit": tuple(a.fit.split(","))} if a.fit else {}
-    res = tune_impact(target, surface=a.surface, mass_kg=a.mass_kg, speed_m_s=a.speed_m_s, **kw)
-    write_params_toml(res, a.out)
+    res = tune_impact(target, surface=a.surface, mass_kg=a.mass_kg, speed_m_s=a.speed_m_s, source=a.target, **kw)
+    write_atomic(a.out, lambda p: write_params_toml(res, p), a.overwrite)
     if a.plot:
-        plot_fit(res, a.plot)
+        write_atomic(a.plot, lambda p: plot_fit(res, p), a.overwrite)
     print(f"surface {res.surface}: mass {res.mass_kg:g} kg, impact speed {res.speed_m_s:g} m/s, "
           f"residual RMS {res.residual_rms_m_s2:.4g} m/s², converged: {res.success}")
     for name in res.names:
@@ -207,8 +226,10 @@ def _cmd_touchdown(a):
     import math
 
     from .flight6dof.touchdown import touchdown
-    from .io.files import write_atomic
+    from .io.files import check_file, write_atomic
     from .scenario import load_scenario
+    if a.out:
+        check_file(a.out, a.overwrite, "--out")
     params = {}
     for item in a.param:
         name, sep, value = item.partition("=")
@@ -227,7 +248,7 @@ def _cmd_touchdown(a):
                     mass_kg=a.mass_kg, from_flight=a.from_flight,
                     still_air=None if a.air is None else a.air == "still", duration_s=a.duration_s)
     if a.out:
-        write_atomic(a.out, lambda p: res.motion_frame().to_csv(p, index=False, float_format="%.6g"))
+        write_atomic(a.out, lambda p: res.motion_frame().to_csv(p, index=False, float_format="%.6g"), a.overwrite)
     if a.json:
         figures = {k: v for k, v in res.figures().items() if not isinstance(v, list)}
         print(json.dumps({k: (None if isinstance(v, float) and not math.isfinite(v) else v)
@@ -245,7 +266,7 @@ def _cmd_render(a):
         out = render(a.source, a.out, camera=a.camera, width=a.width, height=a.height, fps=a.fps,
                      start_event=a.start_event, end_event=a.end_event, stills=a.stills,
                      progress=not a.quiet and sys.stderr.isatty(),
-                     duration_s=a.duration)
+                     duration_s=a.duration, overwrite=a.overwrite)
     except RenderUnavailable as exc:
         print(f"hsds render: {exc}", file=sys.stderr)
         return 1
@@ -262,16 +283,60 @@ COMMANDS = {"campaign": _cmd_campaign, "render": _cmd_render, "generate": _cmd_g
             "tune-impact": _cmd_tune_impact, "touchdown": _cmd_touchdown, "validate": _cmd_validate, "reconstruct": _cmd_reconstruct}
 
 
+#: Python parameter names in library errors -> the flags a user of the command line gave.
+FLAGS = {"out": "--out", "out_dir": "--out", "overwrite": "--overwrite", "mass_kg": "--mass-kg",
+         "speed_m_s": "--speed-m-s", "duration_s": "--duration-s", "stills": "--stills"}
+#: Optional packages -> the extra that installs them.
+EXTRAS = {"imageio": "render", "imageio_ffmpeg": "render", "dask": "distributed", "distributed": "distributed"}
+
+
+def _as_flag(exc: InputError) -> InputError:
+    """The error with a library parameter name turned into its command-line flag."""
+    if exc.key not in FLAGS:
+        return exc
+    file = "<command line>" if exc.file.endswith("()") else exc.file
+    return InputError(file, FLAGS[exc.key], exc.value, exc.allowed)
+
+
+def _one_line(text) -> str:
+    return " ".join(str(text).split())
+
+
+def run(command: str, args) -> int:
+    """Run one command and turn every error into an exit code and one line on stderr (contract: 1 a
+    check or run failed, 2 bad input; no traceback unless HSDS_TRACEBACK=1)."""
+    import os
+    prefix = f"hsds {command}"
+    try:
+        return COMMANDS[command](args)
+    except InputError as exc:
+        message, code = f"error: {_as_flag(exc)}", 2
+    except SimulationError as exc:
+        message, code = str(exc), 1
+    except ModuleNotFoundError as exc:
+        top = (exc.name or "").split(".")[0]
+        extra = EXTRAS.get(top)
+        hint = f'pip install "hsds-mj[{extra}]"' if extra else "reinstall hsds-mj"
+        message, code = f"error: needs the package '{exc.name}', which is not installed: {hint}", 2
+    except OSError as exc:
+        where = exc.filename or "a file"
+        message, code = f"error: {where}: {exc.strerror or exc} (a path you can read and write)", 2
+    except MemoryError:
+        message, code = "error: out of memory (try a smaller job)", 1
+    except KeyboardInterrupt:
+        message, code = "interrupted (nothing was left half-written)", 130
+    except Exception as exc:  # noqa: BLE001 - the contract: never a traceback
+        if os.environ.get("HSDS_TRACEBACK"):
+            raise
+        message, code = (f"internal error: {type(exc).__name__}: {exc} (please report it; HSDS_TRACEBACK=1 shows "
+                         "where)"), 1
+    print(f"{prefix}: {_one_line(message)}", file=sys.stderr)
+    return code
+
+
 def main(argv=None) -> int:
     args = _parser().parse_args(argv)
-    try:
-        return COMMANDS[args.command](args)
-    except InputError as exc:
-        print(f"hsds {args.command}: error: {exc}", file=sys.stderr)
-        return 2
-    except SimulationError as exc:
-        print(f"hsds {args.command}: {exc}", file=sys.stderr)
-        return 1
+    return run(args.command, args)
 
 
 if __name__ == "__main__":

@@ -24,6 +24,21 @@ def resolve_scenario(scenario=None, *, seed: int | None = None, dof: int | None 
     return scenario_with(sc, **over) if over else sc
 
 
+def preflight(scenario: Scenario, out=None, overwrite: bool = False, sensors: bool = True) -> None:
+    """Everything a flight and its files need, checked before flying (InputError naming the file, key
+    and value): the surface with its ``[surface.params]``, the sensor specs (with ``sensors``) and the
+    output folder ``out`` (hsds_mj.io.files.check_out_dir)."""
+    from .io.files import check_out_dir
+    from .sensing.spec import load_sensor_specs
+    from .surface import resolve_surface
+    srf = scenario.surface
+    resolve_surface(srf.preset, dict(srf.params), srf.presets_file or None, scenario.source)
+    if sensors:
+        load_sensor_specs(scenario.sensors.spec_dir or None)
+    if out is not None:
+        check_out_dir(out, overwrite, "out")
+
+
 def fly(scenario: Scenario, progress: bool = False) -> FlightResult:
     """Run the scenario's simulator (3- or 6-DoF) and attach the impact pulse of its surface."""
     if scenario.simulation.dof == 6:
@@ -37,37 +52,56 @@ def fly(scenario: Scenario, progress: bool = False) -> FlightResult:
 def simulate(scenario=None, *, out=None, dof: int | None = None, seed: int | None = None,
              overwrite: bool = False, progress: bool = False) -> FlightResult:
     """Fly a scenario and return its truth; with ``out``, also write ``truth/``, ``events.csv`` and
-    ``summary.json`` there (complete or not at all)."""
+    ``summary.json`` there (complete or not at all). ``progress``: stage progress and a closing table on
+    stderr (hsds_mj.progress)."""
+    from .io.dataset import write_truth_folder
+    from .progress import Stages
     sc = resolve_scenario(scenario, seed=seed, dof=dof)
-    result = fly(sc, progress=progress)
-    if out is not None:
-        from .io.dataset import write_truth_folder
-        write_truth_folder(Path(out), result, sc, overwrite=overwrite)
+    preflight(sc, out, overwrite, sensors=False)
+    with Stages(progress) as stages:
+        with stages("flight", f"{sc.simulation.dof}-DoF"):
+            result = fly(sc, progress=stages.bars)
+        if out is not None:
+            with stages("files", str(out)):
+                write_truth_folder(Path(out), result, sc, overwrite=overwrite)
+        stages.report(result.summary, out)
     return result
 
 
 def generate(scenario=None, *, out, seed: int | None = None, dof: int | None = None,
              overwrite: bool = False, progress: bool = False) -> Path:
-    """The whole pipeline: simulate, sense, and write the dataset folder ``out``. Returns its path."""
+    """The whole pipeline: simulate, sense, and write the dataset folder ``out``. Returns its path.
+    Every input and ``out`` are checked before the flight; ``progress``: stage progress and a closing
+    table on stderr (hsds_mj.progress)."""
+    from .progress import Stages
     sc = resolve_scenario(scenario, seed=seed, dof=dof)
-    out = Path(out)
-    if out.exists() and not overwrite:
-        raise InputError("<command line>", "--out", str(out), "a folder that does not exist yet (or --overwrite)")
-    return write_flown(sc, fly(sc, progress=progress), out, overwrite=overwrite)
+    preflight(sc, out, overwrite)
+    with Stages(progress) as stages:
+        with stages("flight", f"{sc.simulation.dof}-DoF"):
+            result = fly(sc, progress=stages.bars)
+        path = write_flown(sc, result, out, overwrite=overwrite, stages=stages)
+        stages.report(result.summary, path)
+    return path
 
 
-def write_flown(scenario: Scenario, result: FlightResult, out, overwrite: bool = False) -> Path:
+def write_flown(scenario: Scenario, result: FlightResult, out, overwrite: bool = False, stages=None) -> Path:
     """The rest of ``generate`` once ``scenario`` is flown (``result``): sense, and write the dataset folder
-    ``out``. Returns its path."""
+    ``out``. Returns its path. ``stages``: a hsds_mj.progress.Stages that times the sensors, files and
+    plots."""
     from .io.dataset import write_dataset_from_flight
+    from .progress import Stages
     from .sensing import sense
     from .trajectory.setup import seed_streams
+    stages = stages or Stages(False)
     streams = seed_streams(scenario.info.master_seed)
-    data = sense(result.truth, result.events, scenario, streams["sensors"], impact=result.impact,
-                 sites=result.sites)
-    return write_dataset_from_flight(Path(out), result, scenario, data, overwrite=overwrite)
+    with stages("sensors"):
+        data = sense(result.truth, result.events, scenario, streams["sensors"], impact=result.impact,
+                     sites=result.sites)
+    return write_dataset_from_flight(Path(out), result, scenario, data, overwrite=overwrite, stages=stages)
 
 
+#: The most dispersed samples ``simulate_samples`` flies (each is a 3-DoF flight of a few seconds).
+MAX_SAMPLES = 100_000
 SPREAD_KEYS = ("t0_altitude_m", "peak_axial_decel_m_s2", "descent_duration_s", "landing_latitude_deg",
                "landing_longitude_deg")
 
@@ -81,8 +115,9 @@ def simulate_samples(scenario=None, n: int = 20, *, seed: int | None = None, pro
     from .trajectory.setup import seed_streams
     from .trajectory.three_dof import simulate_3dof
     sc = resolve_scenario(scenario, seed=seed, dof=3)
-    if n < 1:
-        raise InputError("<command line>", "--samples", n, "a positive whole number")
+    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_SAMPLES:
+        raise InputError("<command line>", "--samples", n, f"a whole number in [1, {MAX_SAMPLES}]")
+    preflight(sc, sensors=False)
     root = seed_streams(sc.info.master_seed)["dispersions"]
     rows = []
     for k in tqdm(range(n), disable=not progress, desc="samples"):

@@ -12,6 +12,7 @@ import pytest
 from hsds_mj.errors import InputError
 from hsds_mj.io import dataset as dataset_module
 from hsds_mj.io.dataset import read_dataset, write_dataset, write_dataset_from_flight, write_truth_folder
+from hsds_mj.io.files import MARKER
 from hsds_mj.io.mission_format import read_dat, write_dat
 from hsds_mj.io.plots import quicklook
 from hsds_mj.scenario.schema import Scenario
@@ -130,7 +131,7 @@ def test_dataset_round_trip_and_manifest(tmp_path):
     assert manifest["seeds"] == {"master": 11} and manifest["scenario"]["scenario"]["name"] == "test"
     assert {"hsds_mj", "numpy", "scipy", "pandas", "mujoco", "python"} <= set(manifest["versions"])
     on_disk = {p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file()}
-    assert on_disk == set(manifest["files"]) | {"manifest.json"}
+    assert on_disk == set(manifest["files"]) | {"manifest.json", MARKER}
     for rel, digest in manifest["files"].items():
         assert hashlib.sha256((out / rel).read_bytes()).hexdigest() == digest, rel
     assert json.loads((out / "summary.json").read_text()) == ds.summary
@@ -148,16 +149,22 @@ def test_dataset_bytes_are_deterministic_plots_included(tmp_path):
         assert (a / rel).read_bytes() == (b / rel).read_bytes(), rel
 
 
-def test_existing_folder_is_refused_unless_overwrite(tmp_path):
+def test_overwrite_replaces_only_a_folder_hsds_wrote(tmp_path):
     args = _arguments()
     out = tmp_path / "run"
     out.mkdir()
     (out / "stale.txt").write_text("old")
+    for overwrite in (False, True):                                     # a user's folder: never replaced
+        with pytest.raises(InputError, match="stale|exist|hsds-mj wrote"):
+            write_dataset(out, plots=False, overwrite=overwrite, **args)
+        assert sorted(p.name for p in out.iterdir()) == ["stale.txt"]
+    (out / "stale.txt").unlink()
+    write_dataset(out, plots=False, **args)                             # an empty folder is fine
     with pytest.raises(InputError):
         write_dataset(out, plots=False, **args)
-    assert (out / "stale.txt").exists()
-    write_dataset(out, plots=False, overwrite=True, **args)
-    assert not (out / "stale.txt").exists() and (out / "manifest.json").is_file()
+    (out / "extra.txt").write_text("x")
+    write_dataset(out, plots=False, overwrite=True, **args)             # ours: replaced whole
+    assert not (out / "extra.txt").exists() and (out / "manifest.json").is_file()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
 
 
@@ -217,7 +224,7 @@ def test_flight_result_adapters_write_truth_and_dataset(tmp_path):
     result = FlightResult(truth=args["truth"], events=args["events"], summary=args["summary"], impact=impact)
     truth_dir = write_truth_folder(tmp_path / "truth_only", result, Scenario())
     assert sorted(p.relative_to(truth_dir).as_posix() for p in truth_dir.rglob("*") if p.is_file()) == [
-        "events.csv", "summary.json", "truth/impact.csv", "truth/trajectory.csv"]
+        ".hsds-mj", "events.csv", "summary.json", "truth/impact.parquet", "truth/trajectory.csv"]
     out = write_dataset_from_flight(tmp_path / "full", result, Scenario(), args["data"], plots=False)
     ds = read_dataset(out)
     assert ds.manifest["seeds"] == {"master_seed": Scenario().info.master_seed}

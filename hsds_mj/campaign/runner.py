@@ -20,7 +20,8 @@ from tqdm import tqdm
 
 from .. import __version__
 from ..errors import InputError, SimulationError
-from ..pipeline import fly, resolve_scenario, write_flown
+from ..io.files import MARKER, MARKER_TEXT, check_writable
+from ..pipeline import fly, preflight, resolve_scenario, write_flown
 from ..scenario import scenario_to_dict, scenario_with
 from ..scenario.schema import Scenario
 from ..trajectory.dispersions import dispersed_scenario, draw_inputs, sample_seed
@@ -33,6 +34,9 @@ FORMAT = "hsds-mj campaign 1"
 DATASETS_DIR = "datasets"
 _CLI = "<command line>"
 _TCP = re.compile(r"tcp://(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):[0-9]{1,5}")
+#: The most runs of one campaign (one Parquet part file each while it runs) and the most workers/threads.
+MAX_RUNS = 1_000_000
+MAX_WORKERS = 4096
 _PACKAGES = ("numpy", "scipy", "pandas", "pyarrow", "mujoco", "dask", "distributed")
 
 
@@ -171,10 +175,7 @@ def scenario_from_record(record: dict, file="campaign.json") -> Scenario:
 def campaign_run_scenario(campaign_dir, k: int) -> Scenario:
     """The exact scenario of run ``k`` of the campaign in ``campaign_dir`` (its dispersions included)."""
     path = Path(campaign_dir) / CAMPAIGN_FILE
-    try:
-        record = read_campaign_file(path.parent)
-    except (OSError, ValueError) as exc:
-        raise InputError(path, "<file>", str(exc), "the campaign.json of a campaign folder") from None
+    record = read_campaign_file(path.parent)
     if isinstance(k, bool) or not isinstance(k, int) or not 0 <= k < record["runs"]:
         raise InputError(path, "--run", k, f"a run index in [0, {record['runs'] - 1}]")
     base = scenario_from_record(record, path)
@@ -182,9 +183,10 @@ def campaign_run_scenario(campaign_dir, k: int) -> Scenario:
 
 
 def _check_arguments(runs, workers, scheduler, fail_runs, batch, threads):
-    for key, value in (("--runs", runs), ("--workers", workers), ("--batch", batch), ("--threads", threads)):
-        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-            raise InputError(_CLI, key, value, "a positive whole number")
+    for key, value, most in (("--runs", runs, MAX_RUNS), ("--workers", workers, MAX_WORKERS),
+                             ("--batch", batch, MAX_RUNS), ("--threads", threads, MAX_WORKERS)):
+        if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= most:
+            raise InputError(_CLI, key, value, f"a whole number in [1, {most}]")
     if scheduler is not None and scheduler != "local" and not _TCP.fullmatch(str(scheduler)):
         raise InputError(_CLI, "--scheduler", scheduler, "'local' or the address tcp://HOST:PORT of a Dask scheduler")
     bad = [k for k in fail_runs if isinstance(k, bool) or not isinstance(k, int) or not 0 <= k < runs]
@@ -197,6 +199,7 @@ def _campaign_record(scenario, runs, out: Path, dof, resume, datasets, fail_runs
     against the given settings. Writes nothing."""
     if out.exists() and not out.is_dir():
         raise InputError(_CLI, "--out", str(out), "a folder (this is a file)")
+    check_writable(out, "--out")
     started = (out / CAMPAIGN_FILE).exists()
     if out.exists() and any(out.iterdir()) and not (resume and started):
         allowed = ("a campaign folder (with campaign.json) to resume" if resume else
@@ -218,6 +221,7 @@ def _campaign_record(scenario, runs, out: Path, dof, resume, datasets, fail_runs
             _check_same_scenario(path, record["scenario"], resolve_scenario(scenario, dof=dof))
         return record, False
     sc = resolve_scenario(scenario, dof=dof)
+    preflight(sc, sensors=datasets)
     root = seed_streams(sc.info.master_seed)["dispersions"]
     record = {"format": FORMAT, "runs": runs, "master_seed": sc.info.master_seed, "dof": sc.simulation.dof,
               "seed_stream": "dispersions", "datasets": datasets, "fail_runs": sorted(set(fail_runs)),
@@ -270,6 +274,7 @@ def run_campaign(scenario=None, *, runs: int, out, workers: int = 1, scheduler: 
     with executor(min(workers, max(len(tasks), 1)), scheduler) as rows:
         if new:                                     # only once the executor is up: a bad one writes nothing
             out.mkdir(parents=True, exist_ok=True)
+            (out / MARKER).write_bytes(MARKER_TEXT)
             write_campaign_file(out, record)
         if datasets:
             (out / DATASETS_DIR).mkdir(exist_ok=True)

@@ -15,6 +15,7 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from ..errors import InputError
 from ..io.files import write_atomic
 
 CAMPAIGN_FILE = "campaign.json"
@@ -106,5 +107,12 @@ def write_campaign_file(out: Path, record: dict) -> Path:
 
 
 def read_campaign_file(out: Path) -> dict:
-    """Read ``campaign.json``."""
-    return json.loads((Path(out) / CAMPAIGN_FILE).read_text())
+    """Read ``campaign.json`` (InputError naming it if it is missing, unreadable or no campaign record)."""
+    path = Path(out) / CAMPAIGN_FILE
+    try:
+        record = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError) as exc:
+        raise InputError(path, "<file>", str(exc), "the campaign.json of a campaign folder") from None
+    if not isinstance(record, dict) or not all(k in record for k in ("runs", "scenario", "datasets", "dof")):
+        raise InputError(path, "<file>", type(record).__name__, "the campaign.json of a campaign folder")
+    return record

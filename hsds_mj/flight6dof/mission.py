@@ -27,7 +27,8 @@ from ..environment.frames import bodyfixed_to_latlonalt, enu_matrix
 from ..errors import SimulationError
 from ..scenario.schema import Scenario
 from ..trajectory.result import PHASES
-from ..trajectory.setup import FlightEnvironment, build_environment, entry_state_q, seed_streams
+from ..trajectory.setup import (SKIP_OUT_MARGIN_M, FlightEnvironment, build_environment, entry_state_q, seed_streams,
+                               skip_out_error)
 from . import callback as cb
 from .model import BODIES, COVER, DM, MAIN, N_RIM, PILOT, SHIELD, STAB, FlightModel, Params
 
@@ -111,6 +112,7 @@ class Mission:
         self._warn0 = self.d.warning.number.copy()
         self.sigma_abl = 0.0
         self.t0 = math.inf
+        self._h0 = math.inf                       # interface altitude (set by begin): the skip-out check
         self.ground_set = False
         self.impact_speed = self.penetration = None
         self.plane = None                        # undisturbed surface: (point, upward normal), world
@@ -416,6 +418,7 @@ class Mission:
     def begin(self):
         """What ``run`` does before its first chunk: the entry references kept, the interface recorded."""
         self._r0_bf = self.r_bf()
+        self._h0 = self.altitude()
         self._v0 = float(np.linalg.norm(self.d.qvel[0:3] - self.wind_world(self.altitude(), self.r_bf())))
         self.times["entry_interface"] = 0.0
         self._rec_alt_prev, self._rec_apex_prev, self._v_prev = self.altitude(), math.inf, self.d.qvel[0:3].copy()
@@ -562,6 +565,8 @@ class Mission:
                 self.times["s0"] = s0
                 self.t0 = s0 + ev.t0_delay_s
         self._prev = (t, decel)
+        if self.phase == ENTRY and self.t0 == math.inf and self.altitude() > self._h0 + SKIP_OUT_MARGIN_M:
+            raise skip_out_error(self.sc, t)
         if self.phase >= MAIN_PHASE:
             self._park_far()
         self._added_mass()

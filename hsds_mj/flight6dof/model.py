@@ -135,7 +135,8 @@ class FlightModel:
         self.scenario, self.env, self.params = scenario, env, params
         self.mass = mass_model(scenario, params)
         srf = scenario.surface
-        self.soil: SoilParams = resolve_surface(srf.preset, dict(srf.params), srf.presets_file or None)
+        self.soil: SoilParams = resolve_surface(srf.preset, dict(srf.params), srf.presets_file or None,
+                                                 scenario.source)
         spec = mujoco.MjSpec.from_file(str(MODEL_PATH))
         # the foredome collision shape is the soil law's: the convex hull of the cap (radius R, apex kept at
         # its MJCF place) and the edge ring (radius r) with FOREDOME_SIDE_M of the side wall above it; the

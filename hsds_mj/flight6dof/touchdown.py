@@ -131,7 +131,7 @@ def touchdown(scenario: Scenario | None = None, *, surface: str | None = None, p
     if from_flight:
         for key, value in state.items():
             if value is not None:
-                raise InputError("<touchdown>", key, value, "not given with from_flight (the flight gives it)")
+                raise InputError("touchdown()", key, value, "not given with from_flight (the flight gives it)")
         flown = Mission(sc, None, timesteps=timesteps)
         flown.run()
         state = touchdown_state(flown)

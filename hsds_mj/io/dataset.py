@@ -1,11 +1,13 @@
 """Dataset folders (interface_contract.md): write one atomically, read one back (or a folder of archive .DAT files).
 
-Layout: summary.json, events.csv, truth/trajectory.csv (+ other truth/*.csv), data/NAME.DAT (one per
+Layout: summary.json, events.csv, truth/trajectory.csv (+ truth/NAME.parquet, the other truth frames:
+bodies, loads, sites, impact), data/NAME.DAT (one per
 parameter), data/EVENTS.DAT (the event file in mission format: ET, altitude [km], 0, event code, 0,
 codes in flight order, initial state in the header), plots/*.png, any extra files, and manifest.json
 (resolved scenario, seeds, software versions, sha256 of every other file). Everything is written into
-a hidden sibling folder and renamed into place only when complete. Bytes are deterministic: sorted JSON
-keys, fixed float formats, no timestamps (wall time only in summary.json, as given).
+a hidden sibling folder and renamed into place only when complete (hsds_mj.io.files.write_folder). Bytes
+are deterministic: sorted JSON keys, fixed float formats, Parquet without timestamps, no timestamps
+(wall time only in summary.json, as given).
 """
 from __future__ import annotations
 
@@ -14,19 +16,20 @@ import importlib
 import importlib.metadata
 import json
 import math
-import os
 import platform
-import shutil
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path, PurePosixPath
 
 import numpy as np
 import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
 
 from hsds_mj.errors import InputError
 from hsds_mj.io import plots as quicklook_plots
+from hsds_mj.io.files import check_name, inside, write_folder
 from hsds_mj.io.mission_format import read_dat, write_dat
+from hsds_mj.progress import Stages
 from hsds_mj.scenario.loader import scenario_to_dict
 from hsds_mj.sensing.spec import EVENT_NAMES, load_sensor_specs
 
@@ -36,6 +39,8 @@ FORMAT = "hsds-mj dataset 1"
 SOFTWARE = (("hsds-mj", "hsds_mj"), ("numpy", "numpy"), ("scipy", "scipy"), ("pandas", "pandas"),
             ("mujoco", "mujoco"), ("matplotlib", "matplotlib"))
 CSV_FLOAT = "%.15g"
+#: Compression of the truth/NAME.parquet tables.
+PARQUET_COMPRESSION = "zstd"
 
 
 @dataclass
@@ -75,6 +80,20 @@ def _json_bytes(obj) -> bytes:
 
 def _csv_bytes(frame: pd.DataFrame) -> bytes:
     return frame.to_csv(index=False, float_format=CSV_FLOAT, lineterminator="\n").encode("utf-8")
+
+
+def write_parquet(path: Path, frame: pd.DataFrame) -> None:
+    """One truth table as Parquet, deterministically (no index, no timestamps, fixed compression)."""
+    table = pa.Table.from_pandas(frame, preserve_index=False)
+    pq.write_table(table, path, compression=PARQUET_COMPRESSION, write_statistics=False)
+
+
+def _read_table(path: Path, reader, what: str):
+    try:
+        return reader(path)
+    except (OSError, ValueError, UnicodeDecodeError, pa.ArrowException) as exc:
+        raise InputError(path, "<file>", str(exc).splitlines()[0] if str(exc) else type(exc).__name__,
+                         f"a readable {what}") from None
 
 
 def software_versions() -> dict:
@@ -133,76 +152,65 @@ def _headers_for(names, scenario_dict: dict) -> dict:
     return {n: specs[n].header() if n in specs else {"parameter": n} for n in names}
 
 
+def _write_truth_extra(root: Path, frames) -> None:
+    """truth/NAME.parquet for each frame of ``frames`` (NAME -> DataFrame)."""
+    for name, frame in sorted((frames or {}).items()):
+        if check_name(name, "truth_extra") == "trajectory":
+            raise InputError("truth_extra", name, name, "a name other than 'trajectory'")
+        write_parquet(inside(root, "truth", f"{name}.parquet"), frame)
+
+
 def _write_contents(root: Path, *, truth, events, summary, data, scenario_dict, seeds, extra_files, plots,
-                    headers, truth_extra) -> None:
+                    headers, truth_extra, stages) -> None:
+    with stages("files"):
+        _write_files(root, truth=truth, events=events, summary=summary, data=data, scenario_dict=scenario_dict,
+                     extra_files=extra_files, headers=headers, truth_extra=truth_extra)
+    if plots:
+        with stages("plots"):
+            quicklook_plots.quicklook(root / "plots", data, truth, events)
+    with stages("files"):
+        files = {p.relative_to(root).as_posix(): sha256_file(p) for p in sorted(root.rglob("*")) if p.is_file()}
+        manifest = {"format": FORMAT, "scenario": scenario_dict, "seeds": seeds, "versions": software_versions(),
+                    "files": files}
+        (root / "manifest.json").write_bytes(_json_bytes(manifest))
+
+
+def _write_files(root: Path, *, truth, events, summary, data, scenario_dict, extra_files, headers,
+                 truth_extra) -> None:
     (root / "truth").mkdir()
     (root / "data").mkdir()
     (root / "summary.json").write_bytes(_json_bytes(summary))
     (root / "events.csv").write_bytes(_csv_bytes(events))
     (root / "truth" / "trajectory.csv").write_bytes(_csv_bytes(truth))
-    for name, frame in sorted((truth_extra or {}).items()):
-        if name == "trajectory":
-            raise InputError("truth_extra", name, name, "a name other than 'trajectory'")
-        (root / "truth" / f"{name}.csv").write_bytes(_csv_bytes(frame))
+    _write_truth_extra(root, truth_extra)
     headers = dict(headers) if headers is not None else _headers_for(sorted(data), scenario_dict)
     for name in sorted(data):
-        if name == EVENT_FILE:
+        if check_name(name, "data") == EVENT_FILE:
             raise InputError("data", name, name, "a parameter name other than the event file's")
-        write_dat(root / "data" / f"{name}.DAT", name, data[name], headers.get(name, {"parameter": name}))
+        write_dat(inside(root, "data", f"{name}.DAT"), name, data[name], headers.get(name, {"parameter": name}))
     write_dat(root / "data" / f"{EVENT_FILE}.DAT", EVENT_FILE, _event_frame(events), _event_header(truth))
     for name, blob in sorted((extra_files or {}).items()):
-        target = root.joinpath(*_safe_relative(name).parts)
+        target = inside(root, *_safe_relative(name).parts)
         target.parent.mkdir(parents=True, exist_ok=True)
         target.write_bytes(blob)
-    if plots:
-        quicklook_plots.quicklook(root / "plots", data, truth, events)
-    files = {p.relative_to(root).as_posix(): sha256_file(p) for p in sorted(root.rglob("*")) if p.is_file()}
-    manifest = {"format": FORMAT, "scenario": scenario_dict, "seeds": seeds, "versions": software_versions(),
-                "files": files}
-    (root / "manifest.json").write_bytes(_json_bytes(manifest))
-
-
-def _atomic(out_dir, overwrite: bool, fill) -> Path:
-    """Run ``fill(folder)`` on a hidden sibling of ``out_dir`` and rename it into place when it returns;
-    on any failure remove it and leave ``out_dir`` as it was."""
-    out = Path(out_dir)
-    if out.exists() and not overwrite:
-        raise InputError(out, "out_dir", str(out), "a folder that does not exist yet (or overwrite=True, --overwrite)")
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
-    try:
-        fill(tmp)
-        os.chmod(tmp, 0o755)
-        if out.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old-", dir=out.parent))
-            os.replace(out, old / "previous")
-            try:
-                os.replace(tmp, out)
-            except BaseException:
-                os.replace(old / "previous", out)
-                raise
-            finally:
-                shutil.rmtree(old, ignore_errors=True)
-        else:
-            os.replace(tmp, out)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    return out
 
 
 def write_dataset(out_dir, *, truth: pd.DataFrame, events: pd.DataFrame, summary: dict, data: dict,
                   scenario_dict: dict, seeds: dict, extra_files: dict | None = None, overwrite: bool = False,
-                  plots: bool = True, headers: dict | None = None, truth_extra: dict | None = None) -> Path:
+                  plots: bool = True, headers: dict | None = None, truth_extra: dict | None = None,
+                  stages=None) -> Path:
     """Write a complete dataset folder at ``out_dir`` and return its path.
 
     ``data``: NAME -> mission frame; ``headers``: NAME -> DAT header (default: from the sensor specs of
     ``scenario_dict['sensors']['spec_dir']``, else the packaged ones); ``truth_extra``: NAME -> frame
-    written as truth/NAME.csv; ``extra_files``: relative path -> bytes. An existing ``out_dir`` is an
-    InputError unless ``overwrite``. Nothing appears at ``out_dir`` unless every file was written."""
-    return _atomic(out_dir, overwrite, lambda root: _write_contents(
+    written as truth/NAME.parquet; ``extra_files``: relative path -> bytes. ``out_dir`` follows the
+    rules of hsds_mj.io.files.write_folder (new or empty, or ``overwrite`` and written by hsds-mj).
+    Nothing appears at ``out_dir`` unless every file was written. ``stages``: a hsds_mj.progress.Stages
+    that times the files and the plots."""
+    return write_folder(out_dir, overwrite, lambda root: _write_contents(
         root, truth=truth, events=events, summary=summary, data=data, scenario_dict=scenario_dict, seeds=seeds,
-        extra_files=extra_files, plots=plots, headers=headers, truth_extra=truth_extra))
+        extra_files=extra_files, plots=plots, headers=headers, truth_extra=truth_extra,
+        stages=stages or Stages(False)))
 
 
 def _flight_frames(result) -> dict:
@@ -221,49 +229,66 @@ def write_truth_folder(out_dir, result, scenario, overwrite: bool = False) -> Pa
         (root / "summary.json").write_bytes(_json_bytes(result.summary))
         (root / "events.csv").write_bytes(_csv_bytes(result.events))
         (root / "truth" / "trajectory.csv").write_bytes(_csv_bytes(result.truth))
-        for name, frame in sorted(_flight_frames(result).items()):
-            (root / "truth" / f"{name}.csv").write_bytes(_csv_bytes(frame))
-    return _atomic(out_dir, overwrite, fill)
+        _write_truth_extra(root, _flight_frames(result))
+    return write_folder(out_dir, overwrite, fill)
 
 
 def write_dataset_from_flight(out_dir, result, scenario, data: dict, overwrite: bool = False,
-                              plots: bool = True) -> Path:
+                              plots: bool = True, stages=None) -> Path:
     """The whole dataset (``hsds generate``) from a FlightResult, its Scenario and the sensed data."""
     return write_dataset(out_dir, truth=result.truth, events=result.events, summary=result.summary, data=data,
                          scenario_dict=scenario_to_dict(scenario), seeds={"master_seed": scenario.info.master_seed},
-                         overwrite=overwrite, plots=plots, truth_extra=_flight_frames(result))
+                         overwrite=overwrite, plots=plots, truth_extra=_flight_frames(result), stages=stages)
 
 
 def _dat_files(folder: Path) -> list[Path]:
     return sorted(p for p in folder.iterdir() if p.is_file() and p.suffix.upper().startswith(".DAT"))
 
 
+def _read_json(path: Path) -> dict:
+    doc = _read_table(path, lambda p: json.loads(p.read_text(encoding="utf-8")), "UTF-8 JSON file")
+    if not isinstance(doc, dict):
+        raise InputError(path, "<file>", type(doc).__name__, "a JSON object (a table of keys)")
+    return doc
+
+
+def _read_parquet(path: Path) -> pd.DataFrame:
+    return pq.read_table(path).to_pandas()
+
+
 def read_dataset(directory) -> Dataset:
     """Read a dataset folder written by :func:`write_dataset`, or any folder of mission-format .DAT
     files (e.g. the DTWG INPUT_FILES of the archive, ``NAME_DATE.DAT_PP``: NAME is the file name up to
-    its first dot)."""
+    its first dot). A folder with neither, or a file that cannot be read, is an InputError naming it."""
     root = Path(directory)
     if not root.is_dir():
         raise InputError(root, "dataset", str(root), "an existing folder")
+    data_dir = root / "data" if (root / "data").is_dir() else root
+    try:
+        dat_files = _dat_files(data_dir)
+    except OSError as exc:
+        raise InputError(data_dir, "dataset", str(data_dir), f"a folder you can read ({exc.strerror})") from None
+    known = [n for n in ("summary.json", "manifest.json", "events.csv", "truth") if (root / n).exists()]
+    if not known and not dat_files:
+        raise InputError(root, "dataset", str(root), "a dataset folder (summary.json, events.csv, truth/, "
+                                                     "data/*.DAT, manifest.json) or a folder of mission .DAT "
+                                                     "files: it holds none of them")
     ds = Dataset(path=root)
-    if (root / "summary.json").is_file():
-        ds.summary = json.loads((root / "summary.json").read_text(encoding="utf-8"))
-    if (root / "manifest.json").is_file():
-        ds.manifest = json.loads((root / "manifest.json").read_text(encoding="utf-8"))
-    if (root / "events.csv").is_file():
-        ds.events = pd.read_csv(root / "events.csv")
+    if (root / "summary.json").exists():
+        ds.summary = _read_json(root / "summary.json")
+    if (root / "manifest.json").exists():
+        ds.manifest = _read_json(root / "manifest.json")
+    if (root / "events.csv").exists():
+        ds.events = _read_table(root / "events.csv", pd.read_csv, "CSV file with a header line")
     truth_dir = root / "truth"
     if truth_dir.is_dir():
-        for path in sorted(truth_dir.glob("*.csv")):
-            frame = pd.read_csv(path)
-            if path.stem == "trajectory":
-                ds.truth = frame
-            else:
-                ds.truth_extra[path.stem] = frame
-    data_dir = root / "data" if (root / "data").is_dir() else root
-    for path in _dat_files(data_dir):
+        if (truth_dir / "trajectory.csv").exists():
+            ds.truth = _read_table(truth_dir / "trajectory.csv", pd.read_csv, "CSV file with a header line")
+        for path in sorted(truth_dir.glob("*.parquet")):
+            ds.truth_extra[path.stem] = _read_table(path, _read_parquet, "Parquet table")
+    for path in dat_files:
         name = path.name.split(".")[0]
-        header, frame = read_dat(path)
+        header, frame = _read_table(path, read_dat, "mission-format .DAT file")
         if name == EVENT_FILE:
             ds.event_file = (header, frame)
         else:

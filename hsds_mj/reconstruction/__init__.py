@@ -73,10 +73,49 @@ def _per_node(acc: pd.DataFrame, grid):
     return np.where(gap, np.nan, a), np.where(gap, np.nan, s)
 
 
+#: The measurement files the reconstruction needs (each with at least MIN_SAMPLES samples), and the
+#: groups of which it needs one.
+REQUIRED_DATA = ("HASI_PPI_CORR", "HASI_TEM_CORR", "DWE_ZWIND", "GCMS_N2", "GCMS_CH4", "GCMS_AR")
+REQUIRED_ONE_OF = (("HASI_XSERVO", "HASI_XPIEZO", "CASU"),)
+REQUIRED_EVENTS = ("t0", "impact")
+MIN_SAMPLES = 6
+
+
+def check_inputs(ds, truth: bool = False) -> None:
+    """InputError naming the first thing the reconstruction (and, with ``truth``, its comparison) needs
+    that the dataset ``ds`` lacks."""
+    data = ds.path / "data"
+    count = {n: int(np.isfinite(f["value"]).sum()) for n, f in ds.data.items()}
+    for name in REQUIRED_DATA:
+        if count.get(name, 0) < MIN_SAMPLES:
+            raise InputError(data / f"{name}.DAT", name, f"{count.get(name, 0)} samples",
+                             f"at least {MIN_SAMPLES} finite samples (the reconstruction needs {name})")
+    for group in REQUIRED_ONE_OF:
+        if not any(count.get(n, 0) >= MIN_SAMPLES for n in group):
+            raise InputError(data, "/".join(group), "missing", f"one of {', '.join(group)} with samples")
+    if ds.event_file is None and ds.events is None:
+        raise InputError(data / "EVENTS.DAT", "events", "missing", "data/EVENTS.DAT or events.csv")
+    if ds.event_file is None and not {"event", "et_s"} <= set(ds.events.columns):
+        raise InputError(ds.path / "events.csv", "event/et_s", "missing", "columns event, et_s")
+    ev = entry.event_epochs(ds)
+    for name in REQUIRED_EVENTS:
+        if name not in ev or not math.isfinite(ev[name]):
+            raise InputError(ds.path / "events", name, "missing", f"the {name} event (EVENTS.DAT or events.csv)")
+    _scenario(ds)
+    if truth:
+        if ds.truth is None or not {"et_s", "altitude_m"} <= set(ds.truth.columns):
+            raise InputError(ds.path / "truth" / "trajectory.csv", "truth", "missing",
+                             "the truth trajectory (et_s, altitude_m, ...) to compare with")
+        for key in ("landing_latitude_deg", "landing_longitude_deg"):
+            if not isinstance(ds.summary.get(key), (int, float)):
+                raise InputError(ds.path / "summary.json", key, ds.summary.get(key), "a number")
+
+
 def reconstruct_dataset(directory) -> tuple[pd.DataFrame, dict]:
     """The reconstructed trajectory and atmosphere (the truth's column names) and the figures of the
     solution (impact epoch, adjusted state). Reads no truth."""
     ds = read_dataset(directory)
+    check_inputs(ds)
     sc = _scenario(ds)
     ev = entry.event_epochs(ds)
     env = flight_frames(sc)
@@ -213,18 +252,25 @@ def reconstruct_dataset(directory) -> tuple[pd.DataFrame, dict]:
     return traj, info
 
 
-def reconstruct(directory, out, aoa: bool = False) -> dict:
-    """Reconstruct the dataset at ``directory`` into ``out`` (trajectory.csv, comparison.json, plots)
-    and return the comparison figures (interface_contract.md keys)."""
+def reconstruct(directory, out, aoa: bool = False, overwrite: bool = False) -> dict:
+    """Reconstruct the dataset at ``directory`` into the folder ``out`` (trajectory.csv, comparison.json,
+    plots) and return the comparison figures (interface_contract.md keys). ``out`` is written whole or
+    not at all, by the rules of hsds_mj.io.files.write_folder (``overwrite``: replace a folder hsds-mj
+    wrote); the dataset is checked before anything is computed."""
+    from ..io.files import check_out_dir, write_folder
     from .compare import compare
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    traj, info = reconstruct_dataset(directory)
-    traj.to_csv(out / "trajectory.csv", index=False, float_format="%.10g")
+    check_out_dir(out, overwrite, "out")
     ds = read_dataset(directory)
-    figures = compare(traj, ds, out, info)
-    if aoa:
-        from .aoa import retrieve_aoa
-        figures["aoa"] = retrieve_aoa(ds, out)
-    (out / "comparison.json").write_text(json.dumps(figures, indent=2, sort_keys=True) + "\n", encoding="utf-8")
+    check_inputs(ds, truth=True)
+    traj, info = reconstruct_dataset(directory)
+    figures = {}
+
+    def fill(root: Path):
+        traj.to_csv(root / "trajectory.csv", index=False, float_format="%.10g")
+        figures.update(compare(traj, ds, root, info))
+        if aoa:
+            from .aoa import retrieve_aoa
+            figures["aoa"] = retrieve_aoa(ds, root)
+        (root / "comparison.json").write_text(json.dumps(figures, indent=2, sort_keys=True) + "\n", encoding="utf-8")
+    write_folder(out, overwrite, fill)
     return figures

@@ -5,7 +5,7 @@ stays within a few km of zero (float32 at Titan-centred 2.6e6 m would lose centi
 landing site moves instead: ``State.site`` is the landing point relative to the DM.
 
 Two sources of body poses:
-- ``truth/bodies.csv`` of a 6-DoF run (every body's Titan-fixed position and attitude quaternion):
+- ``truth/bodies.parquet`` of a 6-DoF run (every body's Titan-fixed position and attitude quaternion):
   replayed as written, turned into east-north-up axes at the DM (parked bodies hidden);
 - otherwise a kinematic placement from the 3-DoF trajectory and the events, *illustrative only*: the
   symmetry axis trails the air-relative velocity (tilted by the trim angle, spun at the spin rate), a
@@ -355,7 +355,7 @@ def _parse_bodies(frame: pd.DataFrame):
     parked [n])} from the 6-DoF bodies frame (one row per body and sample, docs/flight6dof.md)."""
     missing = [c for c in BODIES_COLUMNS if c not in frame]
     if missing:
-        raise InputError("truth/bodies.csv", missing[0], "missing", "the 6-DoF bodies columns " + ", ".join(BODIES_COLUMNS))
+        raise InputError("truth/bodies.parquet", missing[0], "missing", "the 6-DoF bodies columns " + ", ".join(BODIES_COLUMNS))
     out = {}
     for name, f in frame.groupby("body", sort=False):
         f = f.drop_duplicates("time_from_t0_s", keep="last").sort_values("time_from_t0_s")
@@ -364,7 +364,7 @@ def _parse_bodies(frame: pd.DataFrame):
         out[str(name)] = (t, f[["x_bodyfixed_m", "y_bodyfixed_m", "z_bodyfixed_m"]].to_numpy(float),
                           f[["qw", "qx", "qy", "qz"]].to_numpy(float), parked)
     if "dm" not in out:
-        raise InputError("truth/bodies.csv", "body", "no 'dm' rows", "rows for the descent module 'dm'")
+        raise InputError("truth/bodies.parquet", "body", "no 'dm' rows", "rows for the descent module 'dm'")
     return out
 
 

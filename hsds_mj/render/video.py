@@ -15,7 +15,6 @@ import math
 import os
 import subprocess
 import sys
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -185,7 +184,7 @@ class FrameRenderer:
         self.data = mujoco.MjData(self.model)
         self.ctx = _gl_context(self.width, self.height)
         self.ctx.make_current()
-        scale = min((50, 100, 150, 200), key=lambda s: abs(s - 150 * self.height / 720))
+        scale = min((50, 100, 150, 200), key=lambda s: abs(s - 150 * min(self.height / 720, self.width / 1280)))
         self.con = mujoco.MjrContext(self.model, getattr(mujoco.mjtFontScale, f"mjFONTSCALE_{scale}"))
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self.con)
         self.scn = mujoco.MjvScene(self.model, maxgeom=self.model.ngeom + 8 * LINES_PER_CANOPY)
@@ -350,7 +349,8 @@ class FrameRenderer:
                 mj.mjr_text(mj.mjtFont.mjFONT_NORMAL, text, self.con, uv[0] / self.width + 0.01,
                             1.0 - uv[1] / self.height, 1.0, 0.95, 0.8)
         for grid, (left, right) in (overlay or {}).items():
-            font = mj.mjtFont.mjFONT_BIG if grid == "bottom" else mj.mjtFont.mjFONT_NORMAL
+            big = grid == "bottom" and self.width >= COMPACT_BELOW_PX
+            font = mj.mjtFont.mjFONT_BIG if big else mj.mjtFont.mjFONT_NORMAL
             mj.mjr_overlay(font, getattr(mj.mjtGridPos, f"mjGRID_{grid.upper()}"), self.viewport, left, right,
                            self.con)
         mj.mjr_readPixels(self.rgb, None, self.viewport, self.con)
@@ -376,17 +376,29 @@ class FrameRenderer:
 
 
 # --- overlays -------------------------------------------------------------------------------------
+#: Frames narrower than this [px] get the compact overlay (values only, normal-size caption).
+COMPACT_BELOW_PX = 640
+
+
 def _clock(t):
     sign = "+" if t >= 0 else "-"
     t = abs(t)
     return f"T0 {sign} {int(t // 3600)}:{int(t % 3600 // 60):02d}:{t % 60:04.1f}"
 
 
-def overlay_text(state, rate, camera, source, caption=None):
-    """The overlay blocks of one frame: clock, altitude, speed, phase; playback rate; source; caption."""
+def overlay_text(state, rate, camera, source, caption=None, width=1280):
+    """The overlay blocks of one frame: clock, altitude, speed, phase; playback rate; source; caption.
+    Frames narrower than COMPACT_BELOW_PX get the values alone (no labels, source or camera name), so
+    that the blocks neither overlap nor clip."""
     from .replay import PHASE_LABELS
     alt = state.altitude_m
     alt_s = f"{alt / 1e3:.1f} km" if alt >= 10e3 else f"{alt:.0f} m" if alt >= 100 else f"{alt:.1f} m"
+    if width < COMPACT_BELOW_PX:
+        out = {"topleft": (f"{_clock(state.t)}\n{alt_s}\n{state.speed_m_s:.1f} m/s", ""),
+               "topright": (f"{rate:.2g}x", "")}
+        if caption:
+            out["bottom"] = (caption, "")
+        return out
     out = {"topleft": ("time\naltitude\nairspeed\nphase",
                        f"{_clock(state.t)}\n{alt_s}\n{state.speed_m_s:.1f} m/s\n{PHASE_LABELS.get(state.phase, state.phase)}"),
            "topright": (f"{rate:.3g}x" if rate >= 1 else f"{rate:.2g}x slow motion", f"{camera} camera"),
@@ -401,18 +413,14 @@ def load_source(source):
     """(truth, events, bodies or None, penetration [m]) of a dataset folder, or of a scenario (a
     Scenario, a TOML path) simulated now: 6-DoF where the engine is available, else 3-DoF."""
     import importlib
-    import json
 
-    import pandas as pd
+    from ..io.dataset import read_dataset
     if isinstance(source, (str, Path)) and Path(source).is_dir():
-        root = Path(source)
-        for rel in ("truth/trajectory.csv", "events.csv"):
-            if not (root / rel).is_file():
-                raise InputError(root, rel, "missing", "a dataset folder (hsds generate or simulate)")
-        bodies = pd.read_csv(root / "truth" / "bodies.csv") if (root / "truth" / "bodies.csv").is_file() else None
-        summary = json.loads((root / "summary.json").read_text()) if (root / "summary.json").is_file() else {}
-        return (pd.read_csv(root / "truth" / "trajectory.csv"), pd.read_csv(root / "events.csv"), bodies,
-                float(summary.get("penetration_m") or 0.12))
+        ds = read_dataset(source)
+        for rel, frame in (("truth/trajectory.csv", ds.truth), ("events.csv", ds.events)):
+            if frame is None:
+                raise InputError(Path(source) / rel, rel, "missing", "a dataset folder (hsds generate or simulate)")
+        return ds.truth, ds.events, ds.truth_extra.get("bodies"), float(ds.summary.get("penetration_m") or 0.12)
     from ..pipeline import simulate
     dof = 6 if hasattr(importlib.import_module("hsds_mj.flight6dof"), "simulate_6dof") else 3
     result = simulate(source, dof=dof)
@@ -433,20 +441,29 @@ def _window(events: dict, t_span, start_event, end_event):
     return t_a, t_b
 
 
+def _imageio():
+    try:
+        import imageio.v2 as imageio
+        import imageio_ffmpeg  # noqa: F401 - the ffmpeg binary imageio writes MP4 with
+    except ImportError as exc:
+        raise InputError("<installation>", "render", exc.name, 'the render extra: pip install "hsds-mj[render]"') from None
+    return imageio
+
+
 def render(source, out, *, camera: str = "chase", width: int = 1280, height: int = 720, fps: float = 30,
            start_event: str | None = None, end_event: str | None = None, stills=None, progress: bool = False,
-           duration_s: float | None = None) -> Path:
+           duration_s: float | None = None, overwrite: bool = False) -> Path:
     """Render the descent of ``source`` (a dataset folder, a Scenario or a scenario path) to the MP4
     ``out`` (H.264); ``stills``: a folder for one PNG at every event in the window. The window runs from
     ``start_event`` to ``end_event`` (default: the whole truth). ``duration_s``: the video's length
-    (default: the pacing that fits the whole mission into ``FULL_MISSION_S``). Returns ``out``."""
-    import imageio.v2 as imageio
-    from tqdm import tqdm
-
-    from . import timeline
+    (default: the pacing that fits the whole mission into ``FULL_MISSION_S``). ``out`` and ``stills``
+    are written whole or not at all (hsds_mj.io.files); an existing ``out`` file, or a ``stills`` folder
+    hsds-mj wrote, is replaced only with ``overwrite``. Returns ``out``."""
+    from ..io.files import check_out_dir, write_atomic, write_folder
     from .replay import Replay
     from .scene import flight_bodies
 
+    imageio = _imageio()
     out = Path(out)
     if out.suffix.lower() != ".mp4":
         raise InputError("<command line>", "--out", str(out), "a file name ending in .mp4")
@@ -455,9 +472,30 @@ def render(source, out, *, camera: str = "chase", width: int = 1280, height: int
             raise InputError("<command line>", key, v, "an even number of pixels, at least 16")
     if not fps > 0:
         raise InputError("<command line>", "--fps", fps, "a positive number")
+    if out.is_dir() or (out.exists() and not overwrite):
+        raise InputError(out, "--out", str(out), "a new file name (or --overwrite to replace a file)")
+    if stills is not None:
+        check_out_dir(stills, overwrite, "--stills")
     rig = CameraRig(camera, fps)
     truth, events_df, bodies, penetration = load_source(source)
     replay = Replay(truth, events_df, flight_bodies(), bodies=bodies, penetration_m=penetration)
+
+    def video(stills_dir):
+        write_atomic(out, lambda tmp: _frames(imageio, tmp, stills_dir, replay, rig, camera, width, height, fps,
+                                              start_event, end_event, duration_s, progress), overwrite=overwrite)
+    if stills is None:
+        video(None)
+    else:
+        write_folder(stills, overwrite, video)
+    return out
+
+
+def _frames(imageio, path, stills_dir, replay, rig, camera, width, height, fps, start_event, end_event, duration_s,
+            progress):
+    """Write the video to ``path`` (and the event stills into ``stills_dir`` if given)."""
+    from tqdm import tqdm
+
+    from . import timeline
     events = {k: v for k, v in replay.events.items() if replay.span[0] <= v <= replay.span[1]}
     t_a, t_b = _window(events, replay.span, start_event, end_event)
     if duration_s is None:
@@ -467,15 +505,9 @@ def render(source, out, *, camera: str = "chase", width: int = 1280, height: int
     times = timeline.frame_times(events, t_a, t_b, fps, cruise, scale)
     in_window = sorted((te, name) for name, te in events.items() if t_a <= te <= t_b)
     event_frame = {name: int(min(np.searchsorted(times, te - 1e-9), len(times) - 1)) for te, name in in_window}
-    stills_dir = Path(stills) if stills is not None else None
-    if stills_dir is not None:
-        stills_dir.mkdir(parents=True, exist_ok=True)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(suffix=".mp4", prefix=f".{out.stem}.", dir=out.parent)
-    os.close(fd)
     renderer = FrameRenderer(width, height)
     try:
-        writer = imageio.get_writer(tmp, format="FFMPEG", mode="I", fps=fps, codec="libx264", quality=None,
+        writer = imageio.get_writer(path, format="FFMPEG", mode="I", fps=fps, codec="libx264", quality=None,
                                     pixelformat="yuv420p", macro_block_size=2, ffmpeg_log_level="error",
                                     output_params=["-crf", "20", "-preset", "veryfast"])
         with writer, tqdm(total=len(times), disable=not progress, desc="render", unit="frame") as bar:
@@ -487,19 +519,15 @@ def render(source, out, *, camera: str = "chase", width: int = 1280, height: int
                         still = replay.state(te)
                         r = float(scale * timeline.rate(te, events, cruise)[0])
                         img = renderer.draw(still, rig.current, overlay_text(
-                            still, r, camera, replay.source, EVENT_LABELS.get(name, name)), _labels(still))
-                        imageio.imwrite(stills_dir / f"{number:02d}_{name}.png", img)
+                            still, r, camera, replay.source, EVENT_LABELS.get(name, name), width), _labels(still))
+                        imageio.imwrite(Path(stills_dir) / f"{number:02d}_{name}.png", img)
                 caption = _caption(k, event_frame, fps)
                 r = float(scale * timeline.rate(t, events, cruise)[0])
-                writer.append_data(renderer.draw(state, cam, overlay_text(state, r, camera, replay.source, caption),
+                writer.append_data(renderer.draw(state, cam, overlay_text(state, r, camera, replay.source, caption, width),
                                                  _labels(state)))
                 bar.update()
-        os.replace(tmp, out)
     finally:
         renderer.close()
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-    return out
 
 
 def _caption(k, event_frame, fps):

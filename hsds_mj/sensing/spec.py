@@ -17,6 +17,7 @@ import numpy as np
 
 from hsds_mj.constants import G0_M_S2
 from hsds_mj.errors import InputError
+from hsds_mj.io.files import check_name
 from hsds_mj.sensing.truth_at_sensor import QUANTITIES, TRUTH_VARIABLES
 from ..flight6dof.model import SENSOR_SITES
 
@@ -436,7 +437,11 @@ def load_sensor_specs(spec_dir=None) -> dict[str, SensorSpec]:
             doc = tomllib.loads(file.read_text(encoding="utf-8"))
         except tomllib.TOMLDecodeError as exc:
             raise InputError(file, "<toml>", str(exc), "valid TOML") from None
+        except (OSError, UnicodeDecodeError) as exc:
+            raise InputError(file, "<file>", str(exc), "a readable UTF-8 TOML sensor spec") from None
         _Reader(file, "<top>", doc, ("packets", "parameters"))
+        for section in ("packets", "parameters"):
+            _Reader(file, section, doc.get(section, {}), tuple(doc.get(section, {})))
         for pname, pt in doc.get("packets", {}).items():
             period = _Reader(file, f"packets.{pname}", pt, ("period_s",)).number("period_s", lo=0.0, lo_open=True)
             if pname in packets and packets[pname].period_s != period:
@@ -444,6 +449,7 @@ def load_sensor_specs(spec_dir=None) -> dict[str, SensorSpec]:
                                  f"{packets[pname].period_s} as defined elsewhere")
             packets[pname] = Packet(pname, period)
         for name, table in doc.get("parameters", {}).items():
+            check_name(name, f"parameters.{name}", file)
             if name in raw:
                 raise InputError(file, f"parameters.{name}", name, f"defined once (already in {raw[name][0].name})")
             raw[name] = (file, table)

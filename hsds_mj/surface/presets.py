@@ -42,9 +42,9 @@ def _read(path=None) -> tuple[Path, dict]:
     """Parse and validate a presets file; returns (path, {reference, presets, ranges, calibration})."""
     path = PRESETS_FILE if path is None or str(path) == "" else Path(path)
     try:
-        raw = tomllib.loads(path.read_text())
-    except FileNotFoundError:
-        raise InputError(path, "<file>", str(path), "an existing surface presets TOML file") from None
+        raw = tomllib.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(path, "<file>", str(path), f"a readable UTF-8 surface presets TOML file ({exc})") from None
     except tomllib.TOMLDecodeError as exc:
         raise InputError(path, "<toml>", str(exc), "valid TOML") from None
     _only(path, raw, ("reference", "presets"), "")
@@ -137,18 +137,33 @@ def reference_conditions(path=None) -> tuple[float, float, float]:
     return float(ref["mass_kg"]), float(ref["speed_m_s"]), float(ref["gravity_m_s2"])
 
 
-def resolve_surface(preset: str = DEFAULT_PRESET, params: dict | None = None, presets_file=None) -> SoilParams:
-    """A preset with a scenario's ``[surface.params]`` overrides applied (unknown keys rejected)."""
+def resolve_surface(preset: str = DEFAULT_PRESET, params: dict | None = None, presets_file=None,
+                    source="[surface.params]") -> SoilParams:
+    """A preset with a scenario's ``[surface.params]`` overrides applied (unknown keys rejected); errors
+    name ``source`` (the scenario file). Refuses a surface that is physically empty: a soil preset made a
+    liquid (``kind``: use the liquid preset) or a soil with no strength at all (it would not stop the probe)."""
     path, data = _read(presets_file)
     if preset not in data["presets"]:
         raise InputError(path, "surface.preset", preset, f"one of {sorted(data['presets'])}")
     params = dict(params or {})
     for key, value in params.items():
         if key not in _PARAM_KEYS:
-            raise InputError("<scenario>", f"surface.params.{key}", value, f"one of {', '.join(_PARAM_KEYS)}")
+            raise InputError(source, f"surface.params.{key}", value, f"one of {', '.join(_PARAM_KEYS)}")
         if key == "kind" and not isinstance(value, str) or key != "kind" and not _is_number(value):
-            raise InputError("<scenario>", f"surface.params.{key}", value, "a string" if key == "kind" else "a number")
+            raise InputError(source, f"surface.params.{key}", value, "a string" if key == "kind" else "a number")
+    base = data["presets"][preset]
+    if params.get("kind", base.kind) != base.kind:
+        raise InputError(source, "surface.params.kind", params["kind"],
+                         f"the kind of preset '{preset}' ({base.kind!r}); for another kind choose a preset of "
+                         f"that kind (surface.preset = \"liquid\" for a liquid)")
     try:
-        return data["presets"][preset].replace(**params)
+        soil = base.replace(**params)
     except InputError as exc:
-        raise InputError("<scenario>", f"surface.params.{exc.key}", exc.value, exc.allowed) from None
+        raise InputError(source, f"surface.params.{exc.key}", exc.value, exc.allowed) from None
+    strengths = ("crust_strength_pa", "surface_strength_pa", "deep_strength_pa")
+    if soil.kind == "soil" and all(getattr(soil, k) == 0.0 for k in strengths):
+        key = next((k for k in strengths if k in params), strengths[1])
+        raise InputError(source, f"surface.params.{key}", params.get(key, 0.0),
+                         f"a bearing strength > 0 in at least one of {', '.join(strengths)}: a soil with none "
+                         "is physically empty (nothing would stop the probe)")
+    return soil

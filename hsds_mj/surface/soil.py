@@ -81,18 +81,18 @@ class SoilParams:
 
     def __post_init__(self):
         if self.kind not in KINDS:
-            raise InputError("<SoilParams>", "kind", self.kind, f"one of {sorted(KINDS)}")
+            raise InputError("SoilParams", "kind", self.kind, f"one of {sorted(KINDS)}")
         for f in fields(self):
             if f.name == "kind":
                 continue
             value = getattr(self, f.name)
             if not isinstance(value, (int, float)) or isinstance(value, bool) or not np.isfinite(value):
-                raise InputError("<SoilParams>", f.name, value, "a finite number")
+                raise InputError("SoilParams", f.name, value, "a finite number")
             positive = f.name in ("nose_radius_m", "body_radius_m", "density_kg_m3", "strength_depth_m")
             if (value <= 0.0) if positive else (value < 0.0):
-                raise InputError("<SoilParams>", f.name, value, "> 0" if positive else ">= 0")
+                raise InputError("SoilParams", f.name, value, "> 0" if positive else ">= 0")
         if self.body_radius_m > self.nose_radius_m:
-            raise InputError("<SoilParams>", "body_radius_m", self.body_radius_m,
+            raise InputError("SoilParams", "body_radius_m", self.body_radius_m,
                              f"<= nose_radius_m ({self.nose_radius_m})")
 
     def to_array(self, gravity_m_s2: float = GRAVITY_M_S2) -> np.ndarray:
@@ -375,7 +375,7 @@ def as_param_matrix(params, gravity_m_s2: float = GRAVITY_M_S2) -> np.ndarray:
     else:
         matrix = np.array(params, dtype=np.float64, ndmin=2).copy()
         if matrix.ndim != 2 or matrix.shape[1] != N_PARAMS:
-            raise InputError("<params>", "shape", matrix.shape, f"(N, {N_PARAMS}) or SoilParams")
+            raise InputError("params", "shape", matrix.shape, f"(N, {N_PARAMS}) or SoilParams")
         matrix[:, GRAVITY] = gravity_m_s2
     return matrix
 
@@ -391,15 +391,15 @@ def simulate_impact(mass_kg, speed_m_s, params, gravity_m_s2: float = GRAVITY_M_
     matrix = as_param_matrix(params, gravity_m_s2)
     n_runs = np.broadcast_shapes((matrix.shape[0],), np.shape(mass_kg), np.shape(speed_m_s))
     if len(n_runs) != 1:
-        raise InputError("<simulate_impact>", "mass_kg/speed_m_s", np.shape(mass_kg), "scalars or 1-D arrays")
+        raise InputError("simulate_impact()", "mass_kg/speed_m_s", np.shape(mass_kg), "scalars or 1-D arrays")
     matrix = np.ascontiguousarray(np.broadcast_to(matrix, n_runs + (N_PARAMS,)))
     mass = np.ascontiguousarray(np.broadcast_to(np.asarray(mass_kg, dtype=np.float64), n_runs))
     speed = np.ascontiguousarray(np.broadcast_to(np.asarray(speed_m_s, dtype=np.float64), n_runs))
     for key, value in (("mass_kg", mass), ("speed_m_s", speed)):
         if not np.all(np.isfinite(value)) or np.any(value <= 0.0):
-            raise InputError("<simulate_impact>", key, value, "finite and > 0")
+            raise InputError("simulate_impact()", key, value, "finite and > 0")
     if not (dt_s > 0.0 and duration_s > dt_s and output_dt_s >= dt_s):
-        raise InputError("<simulate_impact>", "dt_s/duration_s/output_dt_s", (dt_s, duration_s, output_dt_s),
+        raise InputError("simulate_impact()", "dt_s/duration_s/output_dt_s", (dt_s, duration_s, output_dt_s),
                          "0 < dt_s <= output_dt_s < duration_s")
     n_steps = int(round(duration_s / dt_s))
     stride = max(1, int(round(output_dt_s / dt_s)))

@@ -7,6 +7,7 @@ all perturbed candidates stepped together in one batched :func:`simulate_impact`
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, fields
 from pathlib import Path
 
@@ -175,29 +176,48 @@ class TuneResult:
     n_evaluations: int
 
 
-def _read_target(target):
+def _column(target: pd.DataFrame, col: str, source) -> np.ndarray:
+    """Column ``col`` as floats; InputError naming the column, the first value that is no finite number
+    and its data row."""
+    raw = target[col]
+    v = pd.to_numeric(raw, errors="coerce").to_numpy(float)
+    bad = ~np.isfinite(v)
+    if bad.any():
+        i = int(np.argmax(bad))
+        value = raw.iloc[i]
+        raise InputError(source, col, value.item() if isinstance(value, np.generic) else value,
+                         f"finite numbers (data row {i + 1} is not)")
+    return v
+
+
+def _read_target(target, source="target"):
     if not isinstance(target, pd.DataFrame):
-        raise InputError("<target>", "type", type(target).__name__, "a pandas DataFrame")
+        raise InputError(source, "type", type(target).__name__, "a pandas DataFrame")
     for col in ("time_s", "decel_m_s2"):
         if col not in target.columns:
-            raise InputError("<target>", col, "missing", "columns time_s, decel_m_s2[, sigma_m_s2]")
-    t = target["time_s"].to_numpy(float)
-    a = target["decel_m_s2"].to_numpy(float)
-    s = target["sigma_m_s2"].to_numpy(float) if "sigma_m_s2" in target.columns else np.ones_like(a)
-    if len(t) < 5 or not np.all(np.diff(t) > 0) or not np.all(np.isfinite(a)):
-        raise InputError("<target>", "time_s", f"{len(t)} samples", "at least 5, strictly increasing, finite")
-    if not np.all(s > 0) or not np.all(np.isfinite(s)):
-        raise InputError("<target>", "sigma_m_s2", "non-positive", "finite and > 0")
+            raise InputError(source, col, "missing", "columns time_s, decel_m_s2[, sigma_m_s2]")
+    t = _column(target, "time_s", source)
+    a = _column(target, "decel_m_s2", source)
+    s = _column(target, "sigma_m_s2", source) if "sigma_m_s2" in target.columns else np.ones_like(a)
+    if len(t) < 5:
+        raise InputError(source, "time_s", f"{len(t)} samples", "at least 5 samples")
+    if not np.all(np.diff(t) > 0):
+        i = int(np.argmax(np.diff(t) <= 0)) + 1
+        raise InputError(source, "time_s", t[i], f"strictly increasing times (data row {i + 1} is not)")
+    if not np.all(s > 0):
+        i = int(np.argmax(s <= 0))
+        raise InputError(source, "sigma_m_s2", s[i], f"values > 0 (data row {i + 1} is not)")
     if a.max() <= 0.0:
-        raise InputError("<target>", "decel_m_s2", a.max(), "a profile with a positive peak")
+        raise InputError(source, "decel_m_s2", a.max(), "a profile with a positive peak")
     return t, a, s
 
 
 def tune_impact(target: pd.DataFrame, surface: str = DEFAULT_PRESET, mass_kg=None, speed_m_s=None,
                 fit=("surface_strength_pa", "deep_strength_pa", "unload_modulus_pa"), presets_file=None,
                 start: dict | None = None, window_s: float | None = None, gravity_m_s2: float | None = None,
-                dt_s: float = 1e-5) -> TuneResult:
-    """Fit ``fit`` parameters of preset ``surface`` to a deceleration profile.
+                dt_s: float = 1e-5, source="target") -> TuneResult:
+    """Fit ``fit`` parameters of preset ``surface`` to a deceleration profile (``source``: the file it
+    came from, named in errors).
 
     Alignment: the target's onset (first crossing of 10 % of its peak) is put on the candidate's own
     onset, so the fit never sees the unknown contact time; a small clock correction on top of that is
@@ -211,12 +231,15 @@ def tune_impact(target: pd.DataFrame, surface: str = DEFAULT_PRESET, mass_kg=Non
     """
     presets = load_surface_presets(presets_file)
     if surface not in presets:
-        raise InputError(presets_file or "<packaged presets>", "surface", surface, f"one of {sorted(presets)}")
+        raise InputError(presets_file or "tune_impact()", "surface", surface, f"one of {sorted(presets)}")
     ref_mass, ref_speed, ref_g = reference_conditions(presets_file)
     mass = float(ref_mass if mass_kg is None else mass_kg)
     speed = float(ref_speed if speed_m_s is None else speed_m_s)
     g = float(ref_g if gravity_m_s2 is None else gravity_m_s2)
-    t_all, a_all, s_all = _read_target(target)
+    for key, value in (("mass_kg", mass), ("speed_m_s", speed), ("gravity_m_s2", g)):
+        if not (math.isfinite(value) and value > 0):
+            raise InputError("tune_impact()", key, value, "a finite number > 0")
+    t_all, a_all, s_all = _read_target(target, source)
     t_on = _crossing(t_all, a_all, ONSET_FRACTION * a_all.max())
     t_stop = t_on + window_s if window_s is not None else _main_pulse_end(t_all, a_all) + PULSE_MARGIN_S
     keep = (t_all >= t_on - PULSE_MARGIN_S) & (t_all <= t_stop)
@@ -227,12 +250,12 @@ def tune_impact(target: pd.DataFrame, surface: str = DEFAULT_PRESET, mass_kg=Non
         fitted = {n for grp in fit for n in ((grp,) if isinstance(grp, str) else grp)}
         for name, value in start.items():
             if name not in fitted:
-                raise InputError("<tune_impact>", "start", name, f"one of the fitted names {sorted(fitted)}")
+                raise InputError("tune_impact()", "start", name, f"one of the fitted names {sorted(fitted)}")
         base = base.replace(**{k: float(v) for k, v in start.items()})
-    p = _Params(base, fit, "<tune_impact>")
+    p = _Params(base, fit, "tune_impact()")
     duration = (t[-1] - t_on) + 0.1
     if p.z0.size >= len(t):
-        raise InputError("<target>", "samples in window", len(t), f"more than the {p.z0.size} fitted parameters")
+        raise InputError(source, "samples in window", len(t), f"more than the {p.z0.size} fitted parameters")
 
     def simulate(zs):
         run = simulate_impact(mass, speed, p.matrix(zs, g), g, dt_s, duration)
@@ -301,10 +324,10 @@ def fit_to_ranges(base: SoilParams, ranges: dict, fit, targets=RANGE_METRICS, ma
     ref = reference_conditions()
     mass_kg, speed_m_s, gravity_m_s2 = (ref[i] if v is None else v for i, v in
                                         enumerate((mass_kg, speed_m_s, gravity_m_s2)))
-    p = _Params(base, fit, "<fit_to_ranges>")
+    p = _Params(base, fit, "fit_to_ranges()")
     for m in targets:
         if m not in RANGE_METRICS or m not in ranges or not ranges[m][1] > ranges[m][0]:
-            raise InputError("<fit_to_ranges>", "targets", m, f"metrics of {RANGE_METRICS} with a range lo < hi")
+            raise InputError("fit_to_ranges()", "targets", m, f"metrics of {RANGE_METRICS} with a range lo < hi")
     mid = np.array([0.5 * (ranges[m][0] + ranges[m][1]) for m in targets])
     half = np.array([0.5 * (ranges[m][1] - ranges[m][0]) for m in targets])
 

@@ -26,7 +26,7 @@ def attach_impact(result: FlightResult, scenario: Scenario, duration_s: float = 
     tr = result.truth
     row = tr[(tr["et_s"] <= result.event_et("impact")) & (tr["phase"] != "surface")].iloc[-1]   # touchdown
     soil = resolve_surface(scenario.surface.preset, dict(scenario.surface.params),
-                           scenario.surface.presets_file or None)
+                           scenario.surface.presets_file or None, scenario.source)
     r = R_TITAN_M + scenario.surface.elevation_m
     g = math.hypot(*gravity_accel_xyz(r, 0.0, 0.0))
     speed = max(-float(row["vertical_speed_m_s"]), 1e-3)

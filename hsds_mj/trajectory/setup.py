@@ -18,8 +18,12 @@ from ..environment.frames import enu_matrix, relative_to_bodyfixed
 from ..environment.rotation import eme2000_to_bodyfixed_matrix, eme2000_to_q_matrix
 from ..environment.timescales import utc_to_et
 from ..environment.winds import WindModel, load_winds
+from ..errors import InputError
 from ..scenario.schema import Scenario
 from ..vehicle.aero import AeroDatabase, load_aero_database
+
+#: An entry whose probe climbs this far above its interface altitude before s0 has skipped out [m].
+SKIP_OUT_MARGIN_M = 1000.0
 
 #: Names of the SeedSequence children, in spawn order (recorded in the manifest).
 SEED_STREAMS = ("atmosphere", "winds", "sensors", "dispersions")
@@ -95,3 +99,12 @@ def entry_state_q(scenario: Scenario, env: FlightEnvironment) -> tuple[np.ndarra
 def local_enu_in_q(env: FlightEnvironment, t_s: float, lat_deg: float, lon_deg: float) -> np.ndarray:
     """Rows: east, north, up unit vectors expressed in the Q frame."""
     return enu_matrix(lat_deg, lon_deg) @ env.bodyfixed_from_q(t_s)
+
+
+def skip_out_error(scenario: Scenario, time_s: float) -> InputError:
+    """The error for an entry too shallow to be captured: the probe left the atmosphere again (it climbed
+    SKIP_OUT_MARGIN_M above the interface, at ``time_s`` s after it, before s0)."""
+    return InputError(scenario.source, "entry.fpa_deg", scenario.entry.fpa_deg,
+                      "an entry steep enough to stay in the atmosphere: at this flight-path angle the probe "
+                      f"skips out (back above the interface altitude at t = {time_s:.0f} s, before any "
+                      "parachute); Huygens entered at about -65 deg")

@@ -24,7 +24,7 @@ from ..errors import SimulationError
 from ..scenario.schema import Scenario
 from ..vehicle.configuration import DescentVehicle
 from .result import EVENT_ORDER, PHASES, TRUTH_COLUMNS, FlightResult
-from .setup import FlightEnvironment, build_environment, entry_state_q, seed_streams
+from .setup import SKIP_OUT_MARGIN_M, FlightEnvironment, build_environment, entry_state_q, seed_streams, skip_out_error
 
 
 class _Air:
@@ -168,9 +168,13 @@ def fly_entry(model: ThreeDof, y, ablation_rtol: float = 1e-4):
     ev, sim, veh = model.sc.events, model.sc.simulation, model.sc.vehicle
     s0_ev = _event(lambda t, y_, p: model.sensed_decel(t, y_, p) - ev.s0_decel_threshold_m_s2, -1)
     crash = _event(lambda t, y_, p: model.altitude(y_), -1)
+    ceiling = model.altitude(y) + SKIP_OUT_MARGIN_M
+    skip = _event(lambda t, y_, p: model.altitude(y_) - ceiling, 1)
     target = math.log(veh.mass_entry_kg / (veh.mass_entry_kg - veh.ablation_mass_kg))
     for _ in range(6):
-        sol = _solve(model, 0, 0.0, sim.max_duration_s, y, [s0_ev, crash])
+        sol = _solve(model, 0, 0.0, sim.max_duration_s, y, [s0_ev, crash, skip])
+        if sol.t_events[2].size:
+            raise skip_out_error(model.sc, float(sol.t_events[2][0]))
         got = math.log(y[6] / sol.y[6, -1])
         if sol.t_events[0].size == 0 or abs(got / target - 1.0) < ablation_rtol:
             break

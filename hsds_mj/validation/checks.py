@@ -13,7 +13,9 @@ from pathlib import Path
 import numpy as np
 
 from ..environment.atmosphere import gas
+from ..errors import InputError
 from ..io.dataset import read_dataset, sha256_file
+from ..io.files import write_atomic
 from ..reconstruction import descent
 from ..reconstruction.entry import event_epochs
 from ..sensing.spec import load_sensor_specs
@@ -310,6 +312,11 @@ def validate_dataset(directory) -> ValidationReport:
     """Run every check on the dataset folder; write DIR/validation.json; return the report."""
     root = Path(directory)
     ds = read_dataset(root)
+    if not ds.manifest.get("files") or ds.events is None or ds.truth is None:
+        missing = "manifest.json" if not ds.manifest.get("files") else "events.csv" if ds.events is None \
+            else "truth/trajectory.csv"
+        raise InputError(root / missing, "dataset", "missing", "a dataset folder written by hsds generate "
+                                                               f"(it has no {missing})")
     report = ValidationReport(str(root))
     check_manifest(root, ds.manifest, report)
     sensors = (ds.manifest.get("scenario") or {}).get("sensors") or {}
@@ -317,8 +324,8 @@ def validate_dataset(directory) -> ValidationReport:
     ev = event_epochs(ds)
     check_specs(ds, specs, ev, report)
     check_cross(ds, ev, report)
-    (root / "validation.json").write_text(json.dumps(report.to_dict(), indent=2, sort_keys=True) + "\n",
-                                          encoding="utf-8")
+    text = json.dumps(report.to_dict(), indent=2, sort_keys=True) + "\n"
+    write_atomic(root / "validation.json", lambda p: p.write_text(text, encoding="utf-8"))
     return report
 
 

@@ -186,3 +186,35 @@ def test_cli_render_rejects_bad_input(dataset, tmp_path, capsys):
     assert "--width" in capsys.readouterr().err
     assert main(["render", str(dataset), "--out", str(tmp_path / "x.mp4"), "--from", "liftoff"]) == 2
     assert main(["render", str(tmp_path / "nowhere"), "--out", str(tmp_path / "x.avi")]) == 2
+
+
+def test_small_frames_get_the_compact_overlay(replay):
+    from hsds_mj.render.video import COMPACT_BELOW_PX, overlay_text
+    state = replay.state(5.0)
+    full = overlay_text(state, 0.5, "chase", "dataset", "Main parachute inflated", width=1280)
+    small = overlay_text(state, 0.5, "chase", "dataset", "Main parachute inflated", width=320)
+    assert set(full) == {"topleft", "topright", "bottomleft", "bottom"} and 320 < COMPACT_BELOW_PX
+    assert set(small) == {"topleft", "topright", "bottom"}                 # no source line to collide with
+    assert all(right == "" for _, right in small.values())                 # values only: one column each
+    widest = max(len(line) for left, _ in small.values() for line in left.split("\n"))
+    assert widest <= len("Main parachute inflated")
+
+
+def test_small_frame_overlay_stays_inside_its_corners(gl, replay):
+    from hsds_mj.render.video import CameraRig, FrameRenderer, overlay_text
+    r = FrameRenderer(320, 240)
+    try:
+        state = replay.state(5.0)
+        plain = r.draw(state, CameraRig("chase", 30).step(state))
+        text = r.draw(state, CameraRig("chase", 30).step(state),
+                      overlay_text(state, 0.5, "chase", "dataset", "Main parachute inflated", width=320))
+    finally:
+        r.close()
+    changed = np.any(text != plain, axis=2)
+    rows, cols = np.nonzero(changed)
+    assert rows.size
+    top = changed[:120]
+    left_block, right_block = np.nonzero(top[:, :160].any(axis=0))[0], np.nonzero(top[:, 160:].any(axis=0))[0]
+    assert left_block.max() < 160 - 8 and right_block.min() > 8     # the two top panels do not meet
+    middle = changed[90:170, :]                                      # the middle of the frame stays clear
+    assert not middle.any()

@@ -115,9 +115,11 @@ def _appeared(out: Path) -> InputError:
 def write_folder(out_dir, overwrite: bool, fill) -> Path:
     """Run ``fill(folder)`` on a hidden temporary sibling of ``out_dir``, add the :data:`MARKER` file and
     rename it to ``out_dir`` when ``fill`` returns; on any failure remove it and leave ``out_dir`` as it
-    was. ``out_dir`` must pass :func:`check_out_dir`; a folder that appears there during the run is never
-    replaced (InputError). Returns ``out_dir``."""
+    was. ``out_dir`` must pass :func:`check_out_dir`; with ``overwrite`` the folder hsds-mj wrote that is
+    there at the start is replaced, but a folder that appears there during the run never is (InputError).
+    Returns ``out_dir``."""
     out = check_out_dir(out_dir, overwrite)
+    replaces = overwrite and out.is_dir() and any(out.iterdir())     # only what was there at the start
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
@@ -127,8 +129,7 @@ def write_folder(out_dir, overwrite: bool, fill) -> Path:
         fill(tmp)
         (tmp / MARKER).write_bytes(MARKER_TEXT)
         os.chmod(tmp, 0o755)
-        replace = out.exists() and overwrite and is_ours(out)
-        if not replace:
+        if not (replaces and is_ours(out)):
             try:
                 _rename_noreplace(tmp, out)
             except FileExistsError:

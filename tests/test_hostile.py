@@ -1,0 +1,409 @@
+"""Hostile input over every command (issue 18): bad values, bad files, bad folders, concurrent writers, a
+kill followed by a rerun. Each case ends in exit 1 or 2 with one line on stderr, no traceback, nothing
+written outside --out and no user file touched. Most cases are refused before any flight and run the
+CLI in this process; the few that need real processes (kill, concurrency) use subprocesses."""
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import hsds_mj
+from hsds_mj import cli, pipeline
+from hsds_mj.errors import InputError
+from hsds_mj.io.files import MARKER, write_atomic, write_folder
+from hsds_mj.scenario import default_scenario_path, load_scenario, scenario_with
+from hsds_mj.scenario.loader import dump_toml, scenario_to_dict
+from hsds_mj.sensing.spec import DEFAULT_SPEC_DIR
+
+NOT_WRITABLE = "/sys/hsds-mj-test/out"
+
+
+def _tree(root: Path) -> dict:
+    """Every path under ``root`` with its bytes (None for folders)."""
+    return {p.relative_to(root).as_posix(): (None if p.is_dir() else p.read_bytes())
+            for p in sorted(root.rglob("*"))}
+
+
+@pytest.fixture
+def user(tmp_path):
+    """A user's folder (thesis.tex, sub/data.bin), a user's file, and a check that neither changed."""
+    folder = tmp_path / "thesis"
+    (folder / "sub").mkdir(parents=True)
+    (folder / "thesis.tex").write_text("\\documentclass{article}\n")
+    (folder / "sub" / "data.bin").write_bytes(b"\x00\x01\x02")
+    (tmp_path / "notes.txt").write_text("my notes\n")
+    return folder
+
+
+@pytest.fixture
+def hsds(tmp_path, capsys, monkeypatch):
+    """Run the CLI in this process: returns (exit code, stdout, the one stderr line). Asserts one line,
+    no traceback, and that nothing under tmp_path changed except the paths named in ``may_write``.
+    Flying is a failure unless ``fly=True``: these cases must be refused before any flight."""
+    monkeypatch.chdir(tmp_path)
+
+    def run(*argv, code=2, may_write=(), fly=False):
+        before = _tree(tmp_path)
+        if not fly:
+            def no_flight(*a, **k):
+                raise AssertionError("flew before refusing the input")
+            monkeypatch.setattr(pipeline, "fly", no_flight)
+        try:
+            got = cli.main([str(a) for a in argv])
+        except SystemExit as exc:                                   # argparse: a bad flag
+            got = exc.code
+        out, err = capsys.readouterr()
+        lines = err.strip().splitlines()
+        assert got == code, err
+        assert len(lines) == 1 and "Traceback" not in err, err
+        assert "flew before" not in err
+        after = _tree(tmp_path)
+        allowed = [str(Path(p).relative_to(tmp_path)) if Path(p).is_absolute() else str(p) for p in may_write]
+        changed = {k for k in set(before) | set(after) if before.get(k, 0) != after.get(k, 0)}
+        assert not [k for k in changed if not any(k == a or k.startswith(a + "/") for a in allowed)], changed
+        return got, out, lines[0]
+    return run
+
+
+def _scenario_file(tmp_path, name="sc.toml", **overrides) -> Path:
+    sc = scenario_with(load_scenario(), **overrides) if overrides else load_scenario()
+    path = tmp_path / name
+    path.write_text(dump_toml(scenario_to_dict(sc)), encoding="utf-8")
+    return path
+
+
+def _with_params(tmp_path, params: str, name="soil.toml") -> Path:
+    text = default_scenario_path().read_text(encoding="utf-8")
+    assert "[surface.params]" not in text
+    path = tmp_path / name
+    path.write_text(text + "\n[surface.params]\n" + params + "\n", encoding="utf-8")
+    return path
+
+
+# ---------------------------------------------------------------- folders: never a user's file
+
+@pytest.mark.parametrize("command", ["generate", "simulate"])
+@pytest.mark.parametrize("overwrite", [False, True])
+def test_out_is_a_user_folder_or_file_refused_untouched(hsds, user, command, overwrite):
+    flag = ["--overwrite"] if overwrite else []
+    _, _, line = hsds(command, "--out", user, "--quiet", *flag)
+    assert str(user) in line and "--out" in line
+    _, _, line = hsds(command, "--out", user.parent / "notes.txt", "--quiet", *flag)
+    assert "notes.txt" in line
+
+
+def test_reconstruct_into_a_user_folder_refused_before_reading(hsds, user, tmp_path):
+    (user / "trajectory.csv").write_text("mine\n")
+    (user / "comparison.json").write_text("{}\n")
+    for flag in ([], ["--overwrite"]):
+        _, _, line = hsds("reconstruct", tmp_path, "--out", user, *flag)
+        assert str(user) in line
+
+
+def test_reconstruct_of_no_dataset_leaves_no_out(hsds, tmp_path):
+    (tmp_path / "ds").mkdir()
+    _, _, line = hsds("reconstruct", tmp_path / "ds", "--out", tmp_path / "r")
+    assert "dataset" in line and not (tmp_path / "r").exists()
+
+
+def test_unwritable_out_is_refused_before_flight(hsds, tmp_path):
+    if not Path("/sys").is_dir():
+        pytest.skip("no /sys")
+    for command in ("generate", "simulate"):
+        _, _, line = hsds(command, "--out", NOT_WRITABLE, "--quiet")
+        assert "write" in line and "PermissionError" not in line
+    hsds("atmosphere", "hasi2005", "--csv", NOT_WRITABLE + ".csv")
+    hsds("campaign", "--runs", 2, "--out", NOT_WRITABLE, "--quiet")
+
+
+@pytest.mark.parametrize("argv", [
+    ["atmosphere", "hasi2005", "--csv", "{user}"],
+    ["atmosphere", "hasi2005", "--csv", "{notes}"],
+    ["atmosphere", "hasi2005", "--plot", "{notes}"],
+    ["tune-impact", "--target", "{notes}", "--out", "{notes}"],
+    ["touchdown", "--out", "{user}"],
+    ["touchdown", "--out", "{notes}"],
+    ["render", "--out", "{notes}.mp4", "--stills", "{user}"],
+    ["render", "--out", "{user}/x.mp4", "--stills", "{user}", "--overwrite"],
+    ["campaign", "--runs", "2", "--out", "{user}"],
+    ["campaign", "--runs", "2", "--out", "{notes}"],
+])
+def test_every_writing_command_leaves_user_files_alone(hsds, user, argv, tmp_path):
+    (tmp_path / "notes.txt.mp4").write_text("not a video\n")
+    args = [a.format(user=user, notes=tmp_path / "notes.txt") for a in argv]
+    _, _, line = hsds(*args)
+    assert "error" in line
+
+
+def test_sensor_names_are_data_not_paths(hsds, tmp_path):
+    for bad in ("../../../X", "/tmp/X", "A B", ""):
+        specs = tmp_path / f"specs{abs(hash(bad))}"
+        shutil.copytree(DEFAULT_SPEC_DIR, specs)
+        casu = specs / "casu.toml"
+        casu.write_text(casu.read_text().replace("parameters.CASU", f'parameters."{bad}"'))
+        scenario = _scenario_file(tmp_path, **{"sensors.spec_dir": str(specs)})
+        _, _, line = hsds("generate", scenario, "--out", tmp_path / "ds", "--quiet")
+        assert str(casu) in line and "parameters." in line
+        assert not (tmp_path / "ds").exists() and not list(tmp_path.parent.rglob("X.DAT"))
+        shutil.rmtree(specs)
+
+
+def test_spec_dir_without_sensor_files_refused_before_flight(hsds, tmp_path):
+    (tmp_path / "nospecs").mkdir()
+    scenario = _scenario_file(tmp_path, **{"sensors.spec_dir": str(tmp_path / "nospecs")})
+    _, _, line = hsds("generate", scenario, "--out", tmp_path / "ds", "--quiet")
+    assert "spec_dir" in line and "nospecs" in line
+
+
+def test_spec_file_that_is_a_folder_or_undecodable(hsds, tmp_path):
+    specs = tmp_path / "specs"
+    shutil.copytree(DEFAULT_SPEC_DIR, specs)
+    (specs / "zz.toml").mkdir()
+    scenario = _scenario_file(tmp_path, **{"sensors.spec_dir": str(specs)})
+    _, _, line = hsds("generate", scenario, "--out", tmp_path / "ds", "--quiet")
+    assert "zz.toml" in line
+    (specs / "zz.toml").rmdir()
+    (specs / "zz.toml").write_bytes(b"\xff\xfe[\x00")
+    _, _, line = hsds("generate", scenario, "--out", tmp_path / "ds", "--quiet")
+    assert "zz.toml" in line
+
+
+# ---------------------------------------------------------------- write_folder itself
+
+def _fill(text):
+    def fill(root):
+        (root / "f.txt").write_text(text)
+    return fill
+
+
+def test_write_folder_accepts_an_empty_folder_and_replaces_only_its_own(tmp_path):
+    out = tmp_path / "o"
+    out.mkdir()
+    write_folder(out, False, _fill("a"))                            # mktemp -d: fine
+    assert (out / "f.txt").read_text() == "a" and (out / MARKER).is_file()
+    with pytest.raises(InputError, match="overwrite"):
+        write_folder(out, False, _fill("b"))
+    write_folder(out, True, _fill("b"))
+    assert (out / "f.txt").read_text() == "b"
+    (out / MARKER).unlink()                                         # no longer recognisably ours
+    with pytest.raises(InputError, match="hsds-mj wrote"):
+        write_folder(out, True, _fill("c"))
+    assert (out / "f.txt").read_text() == "b"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["o"]
+
+
+def test_folder_appearing_during_the_run_is_not_replaced(tmp_path):
+    out = tmp_path / "o"
+
+    def slow_fill(root):                                            # another writer finishes meanwhile
+        write_folder(out, False, _fill("other"))
+        (root / "f.txt").write_text("mine")
+    for overwrite in (False, True):
+        with pytest.raises(InputError, match="appeared during this run"):
+            write_folder(out, overwrite, slow_fill)
+        assert (out / "f.txt").read_text() == "other"
+        shutil.rmtree(out)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_write_atomic_never_replaces_a_folder_or_without_overwrite(tmp_path):
+    (tmp_path / "d").mkdir()
+    with pytest.raises(InputError, match="folder"):
+        write_atomic(tmp_path / "d", lambda p: p.write_text("x"))
+    (tmp_path / "f").write_text("mine")
+    with pytest.raises(InputError, match="overwrite"):
+        write_atomic(tmp_path / "f", lambda p: p.write_text("x"), overwrite=False)
+    assert (tmp_path / "f").read_text() == "mine"
+    with pytest.raises(OSError):
+        write_atomic(tmp_path / "f", lambda p: (p.write_text("half"), (_ for _ in ()).throw(OSError("full"))))
+    assert (tmp_path / "f").read_text() == "mine" and sorted(p.name for p in tmp_path.iterdir()) == ["d", "f"]
+
+
+# ---------------------------------------------------------------- datasets that are not datasets
+
+def test_read_dataset_of_a_non_dataset_folder_raises():
+    with pytest.raises(InputError, match="none of them"):
+        hsds_mj.read_dataset("/etc" if Path("/etc").is_dir() else Path.home())
+
+
+@pytest.mark.parametrize("make", {
+    "empty": lambda d: None,
+    "user files": lambda d: (d / "thesis.tex").write_text("x"),
+    "broken summary": lambda d: (d / "summary.json").write_text("{"),
+    "summary a list": lambda d: (d / "summary.json").write_text("[1, 2]"),
+    "summary a folder": lambda d: (d / "summary.json").mkdir(),
+    "undecodable summary": lambda d: (d / "summary.json").write_bytes(b"\xff\xfe{"),
+    "empty events.csv": lambda d: (d / "events.csv").write_text(""),
+    "events.csv a folder": lambda d: (d / "events.csv").mkdir(),
+    "broken manifest": lambda d: (d / "manifest.json").write_text("nope"),
+    "broken parquet": lambda d: ((d / "truth").mkdir(), (d / "truth" / "bodies.parquet").write_text("x")),
+    "no manifest": lambda d: ((d / "events.csv").write_text("event,et_s\nt0,1\n"),),
+}.items(), ids=lambda x: x[0] if isinstance(x, tuple) else None)
+def test_validate_and_reconstruct_on_what_is_no_dataset(hsds, tmp_path, make):
+    ds = tmp_path / "ds"
+    ds.mkdir()
+    make[1](ds)
+    _, _, line = hsds("validate", ds)
+    assert str(ds) in line
+    _, _, line = hsds("reconstruct", ds, "--out", tmp_path / "r")
+    assert str(ds) in line and not (tmp_path / "r").exists()
+
+
+def test_render_of_no_dataset_folder(hsds, tmp_path):
+    (tmp_path / "ds").mkdir()
+    (tmp_path / "ds" / "summary.json").write_text("{")
+    _, _, line = hsds("render", tmp_path / "ds", "--out", tmp_path / "v.mp4")
+    assert "summary.json" in line
+
+
+# ---------------------------------------------------------------- scenarios and values
+
+def test_grazing_entry_stops_with_a_reason_3dof(hsds, tmp_path):
+    scenario = _scenario_file(tmp_path, **{"entry.fpa_deg": -0.01})
+    _, _, line = hsds("simulate", scenario, "--out", tmp_path / "o", "--quiet", fly=True)
+    assert "entry.fpa_deg" in line and "skips out" in line and str(scenario) in line
+    assert not (tmp_path / "o").exists()
+
+
+def test_grazing_entry_stops_with_a_reason_6dof(hsds, tmp_path):
+    scenario = _scenario_file(tmp_path, **{"entry.fpa_deg": -0.01})
+    _, _, line = hsds("simulate", scenario, "--dof", 6, "--out", tmp_path / "o", "--quiet", fly=True)
+    assert "entry.fpa_deg" in line and "skips out" in line
+
+
+@pytest.mark.parametrize("params, key", [
+    ("unload_modulus_pa = -5.0", "surface.params.unload_modulus_pa"),
+    ("unload_modulus_pa = 1e999", "unload_modulus_pa"),
+    ('kind = "liquid"', "surface.params.kind"),
+    ('kind = "lava"', "kind"),
+    ("crust_strength_pa = 0.0\nsurface_strength_pa = 0.0\ndeep_strength_pa = 0.0", "strength_pa"),
+    ("mystery = 1.0", "mystery"),
+])
+@pytest.mark.parametrize("command", ["generate", "simulate", "campaign"])
+def test_bad_or_empty_surface_refused_before_flight(hsds, tmp_path, params, key, command):
+    scenario = _with_params(tmp_path, params)
+    extra = ["--runs", 2] if command == "campaign" else []
+    _, _, line = hsds(command, scenario, "--out", tmp_path / "o", "--quiet", *extra)
+    assert key in line and str(scenario) in line and "<scenario>" not in line
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("old, new, key", [
+    ("fpa_deg = -65.4", "fpa_deg = 1e999", "entry.fpa_deg"),
+    ("fpa_deg = -65.4", "fpa_deg = nan", "entry.fpa_deg"),
+    ("master_seed = ", "master_seed = 99999999999999999999999999 #", "<file>"),
+])
+def test_numbers_too_large_or_not_numbers(hsds, tmp_path, old, new, key):
+    text = default_scenario_path().read_text()
+    assert old in text
+    path = tmp_path / "big.toml"
+    path.write_text(text.replace(old, new, 1))
+    _, _, line = hsds("simulate", path, "--out", tmp_path / "o", "--quiet")
+    assert str(path) in line
+
+
+@pytest.mark.parametrize("argv", [
+    ["simulate", "--seed", 10 ** 30, "--out", "o"],
+    ["simulate", "--samples", 10 ** 12],
+    ["campaign", "--runs", 10_000_000_000, "--out", "c"],
+    ["campaign", "--runs", 0, "--out", "c"],
+    ["campaign", "--runs", 2, "--workers", 10 ** 9, "--out", "c"],
+    ["campaign", "--runs", "ten", "--out", "c"],
+    ["tune-impact", "--target", "t.csv", "--out", "p.toml", "--mass-kg", "nan"],
+    ["render", "--out", "v.mp4", "--width", 7],
+    ["render", "--out", "v.gif"],
+    ["generate", "--run", 3, "--out", "o"],
+])
+def test_absurd_values_refused_up_front(hsds, tmp_path, argv):
+    pd.DataFrame({"time_s": np.arange(10) * 1e-3, "decel_m_s2": np.hanning(10) * 100}).to_csv("t.csv", index=False)
+    hsds(*argv, may_write=["t.csv"])
+
+
+def test_scenario_that_is_a_folder_or_undecodable(hsds, tmp_path):
+    (tmp_path / "dir.toml").mkdir()
+    _, _, line = hsds("simulate", tmp_path / "dir.toml", "--out", "o")
+    assert "dir.toml" in line
+    (tmp_path / "u.toml").write_bytes("[scenario]\nname = 'x'\n".encode("utf-16"))
+    _, _, line = hsds("generate", tmp_path / "u.toml", "--out", "o", "--quiet")
+    assert "u.toml" in line
+
+
+@pytest.mark.parametrize("content, key", [
+    (b"", "--target"),
+    (b"\xff\xfe\x00\x01garbage\n", "--target"),
+    (b"time_s,decel_m_s2\n0,1\n0.001,nan\n0.002,3\n0.003,4\n0.004,5\n0.005,1\n", "decel_m_s2"),
+    (b"time_s,decel_m_s2\n0,1\n0.001,2\n0.002,x\n0.003,4\n0.004,5\n0.005,1\n", "decel_m_s2"),
+    (b"time_s,decel_m_s2\n0,1\n0.001,2\n0.002,1e999\n0.003,4\n0.004,5\n0.005,1\n", "decel_m_s2"),
+    (b"time_s,decel_m_s2\n0,1\n0.002,2\n0.001,3\n0.003,4\n0.004,5\n0.005,1\n", "time_s"),
+    (b"t,a\n0,1\n", "time_s"),
+])
+def test_tune_impact_target_names_its_file_and_column(hsds, tmp_path, content, key):
+    target = tmp_path / "profile.csv"
+    target.write_bytes(content)
+    _, _, line = hsds("tune-impact", "--target", target, "--out", tmp_path / "p.toml")
+    assert str(target) in line and key in line and "<target>" not in line
+    if key == "decel_m_s2":
+        assert "time_s" not in line
+    hsds("tune-impact", "--target", tmp_path, "--out", tmp_path / "p.toml")    # a folder
+
+
+def test_render_without_the_render_extra_says_which_extra(hsds, tmp_path, monkeypatch):
+    for name in ("imageio", "imageio.v2"):
+        monkeypatch.setitem(sys.modules, name, None)
+    _, _, line = hsds("render", "--out", tmp_path / "v.mp4")
+    assert 'pip install "hsds-mj[render]"' in line
+
+
+def test_unexpected_errors_are_one_line_too(hsds, tmp_path, monkeypatch):
+    def broken(a):
+        raise ZeroDivisionError("boom")
+    monkeypatch.setitem(cli.COMMANDS, "validate", broken)
+    monkeypatch.delenv("HSDS_TRACEBACK", raising=False)
+    _, _, line = hsds("validate", tmp_path, code=1)
+    assert "internal error" in line and "boom" in line
+
+
+# ---------------------------------------------------------------- real processes
+
+def _hsds_process(*argv, **kw):
+    env = dict(os.environ, PYTHONPATH=str(Path(hsds_mj.__file__).parents[1]))
+    return subprocess.Popen([sys.executable, "-m", "hsds_mj.cli", *map(str, argv)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env=env, **kw)
+
+
+@pytest.mark.slow
+def test_two_writers_into_one_out_one_wins_the_other_exits_2(tmp_path):
+    out = tmp_path / "o"
+    procs = [_hsds_process("simulate", "--out", out, "--quiet") for _ in range(2)]
+    results = [(p.wait(timeout=600), p.stderr.read()) for p in procs]
+    codes = sorted(c for c, _ in results)
+    assert codes == [0, 2], results
+    err = next(e for c, e in results if c == 2)
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err and str(out) in err
+    assert json.loads((out / "summary.json").read_text())["dof"] == 3
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["o"]
+
+
+@pytest.mark.slow
+def test_kill_then_rerun(tmp_path):
+    out = tmp_path / "o"
+    p = _hsds_process("simulate", "--out", out)
+    seen = ""
+    while "flight" not in seen:                                     # the flight stage has begun
+        seen += p.stderr.read(1) or pytest.fail(f"no flight stage: {seen!r}")
+    p.send_signal(signal.SIGKILL)
+    p.wait(timeout=60)
+    assert not out.exists()
+    r = _hsds_process("simulate", "--out", out, "--quiet")
+    assert r.wait(timeout=600) == 0, r.stderr.read()
+    assert (out / "summary.json").is_file() and (out / MARKER).is_file()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["o"]

@@ -19,6 +19,9 @@ from hsds_mj.scenario import scenario_with
 from hsds_mj.trajectory.dispersions import dispersed_scenario
 from hsds_mj.trajectory.setup import seed_streams
 
+#: 6-DoF missions flown alone and together, and 6-DoF campaigns.
+pytestmark = pytest.mark.slow
+
 SHORT = {"simulation.dof": 6, "entry.altitude_m": 400.0e3, "events.main_release_s": 45.0,
          "events.stabiliser_inflated_s": 48.0, "vehicle.stabiliser_diameter_m": 0.1, "vehicle.dm_cd": 0.1,
          "vehicle.chute_cd_scale": 0.5, "surface.elevation_m": 10.0e3, "events.end_after_impact_s": 2.0}

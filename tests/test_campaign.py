@@ -47,6 +47,7 @@ def resumed(tmp_path_factory):
     return partial, out
 
 
+@pytest.mark.slow
 def test_a_killed_campaign_leaves_its_finished_runs_and_resumes_to_exactly_n_distinct_runs(resumed):
     partial, out = resumed
     assert 1 <= len(partial) < RUNS and partial["run"].is_unique
@@ -59,6 +60,7 @@ def test_a_killed_campaign_leaves_its_finished_runs_and_resumes_to_exactly_n_dis
             done.loc[done["run"] == k].reset_index(drop=True))
 
 
+@pytest.mark.slow
 def test_a_failed_run_is_recorded_and_the_others_complete(resumed):
     runs = load_runs(resumed[1])
     failed = runs[runs["status"] == "failed"]
@@ -76,6 +78,7 @@ def test_a_failed_run_is_recorded_and_the_others_complete(resumed):
 
 @pytest.mark.parametrize("executor", [{"workers": 2}, {"workers": 2, "scheduler": "local"}],
                          ids=["processes", "dask-local"])
+@pytest.mark.slow
 def test_every_executor_writes_the_same_runs_file(resumed, tmp_path, executor):
     out = run_campaign(runs=RUNS, out=tmp_path / "c", fail_runs=FAIL, **executor)
     ref = resumed[1] / "runs.parquet"
@@ -83,6 +86,7 @@ def test_every_executor_writes_the_same_runs_file(resumed, tmp_path, executor):
     assert (out / "runs.parquet").read_bytes() == ref.read_bytes()
 
 
+@pytest.mark.slow
 def test_replay_reproduces_a_run_bit_for_bit(resumed):
     row = load_runs(resumed[1]).iloc[3]
     sc = campaign_run_scenario(resumed[1], 3)
@@ -94,6 +98,7 @@ def test_replay_reproduces_a_run_bit_for_bit(resumed):
         campaign_run_scenario(resumed[1], RUNS)
 
 
+@pytest.mark.slow
 def test_summary_and_plots_are_written(resumed):
     s = json.loads((resumed[1] / "summary.json").read_text())
     ok = load_runs(resumed[1]).query("status == 'ok'")
@@ -144,6 +149,7 @@ def test_bad_arguments_raise_input_error_and_write_nothing(tmp_path, kwargs, key
     assert err.value.key == key and not (tmp_path / "c").exists()
 
 
+@pytest.mark.slow
 def test_an_existing_folder_needs_resume_and_a_resume_must_match(resumed, tmp_path):
     with pytest.raises(InputError, match="--resume"):
         run_campaign(runs=RUNS, out=resumed[1], fail_runs=FAIL)
@@ -166,6 +172,7 @@ def test_an_existing_folder_needs_resume_and_a_resume_must_match(resumed, tmp_pa
         run_campaign(runs=RUNS, out=tmp_path / "other", resume=True)
 
 
+@pytest.mark.slow
 def test_cli_resumes_a_finished_campaign_without_flying(resumed, tmp_path, capsys):
     out = tmp_path / "copy"
     shutil.copytree(resumed[1], out)
@@ -180,6 +187,7 @@ def test_cli_resumes_a_finished_campaign_without_flying(resumed, tmp_path, capsy
         cli_campaign(args)
 
 
+@pytest.mark.slow
 def test_datasets_writes_each_runs_dataset_with_the_same_row(resumed, tmp_path):
     out = run_campaign(runs=1, out=tmp_path / "c", datasets=True)
     row = load_runs(out).iloc[0]

@@ -66,6 +66,7 @@ def test_atmosphere_table_and_plot(tmp_path):
     assert png.stat().st_size > 10000
 
 
+@pytest.mark.slow
 def test_simulate_writes_truth_events_summary(tmp_path):
     out = tmp_path / "sim"
     r = hsds("simulate", "--out", out)
@@ -77,6 +78,7 @@ def test_simulate_writes_truth_events_summary(tmp_path):
     assert again.returncode == 2 and "--overwrite" in again.stderr
 
 
+@pytest.mark.slow
 def test_tune_impact_recovers_a_generated_profile_and_writes_scenario_params(tmp_path):
     import tomllib
 
@@ -109,6 +111,7 @@ def test_tune_impact_bad_target_file_exits_2(tmp_path):
     assert not (tmp_path / "o.toml").exists()
 
 
+@pytest.mark.slow
 def test_campaign_and_generate_from_campaign_replays_run_k(tmp_path):
     camp = tmp_path / "camp"
     r = hsds("campaign", "--runs", 2, "--out", camp, "--quiet")

@@ -230,3 +230,48 @@ def test_flight_result_adapters_write_truth_and_dataset(tmp_path):
     assert ds.manifest["seeds"] == {"master_seed": Scenario().info.master_seed}
     assert ds.manifest["scenario"]["sensors"]["packet_loss_probability"] == 0.0
     assert list(ds.truth_extra) == ["impact"] and sorted(ds.data) == sorted(args["data"])
+
+
+def test_truth_tables_are_parquet_exact_and_byte_deterministic(tmp_path):
+    args = _arguments()
+    rng = np.random.default_rng(3)
+    bodies = pd.DataFrame({"et_s": np.repeat(np.arange(50.0), 2), "body": ["dm", "shield"] * 50,
+                           "x_bodyfixed_m": rng.normal(2.6e6, 1e3, 100), "qw": rng.random(100)})
+    result = FlightResult(truth=args["truth"], events=args["events"], summary=args["summary"], bodies=bodies)
+    a = write_truth_folder(tmp_path / "a", result, Scenario())
+    b = write_truth_folder(tmp_path / "b", result, Scenario())
+    assert (a / "truth" / "bodies.parquet").read_bytes() == (b / "truth" / "bodies.parquet").read_bytes()
+    assert not (a / "truth" / "bodies.csv").exists()
+    back = read_dataset(a).truth_extra["bodies"]
+    pd.testing.assert_frame_equal(back, bodies, check_exact=True)
+    with pytest.raises(InputError, match="letters, digits"):
+        write_dataset(tmp_path / "c", plots=False, truth_extra={"../x": bodies}, **args)
+    assert not (tmp_path / "c").exists() and not (tmp_path / "x.parquet").exists()
+
+
+def test_read_dataset_names_what_is_missing(tmp_path):
+    with pytest.raises(InputError, match="none of them"):
+        read_dataset(tmp_path)
+    (tmp_path / "summary.json").write_text("[]")
+    with pytest.raises(InputError, match="summary.json"):
+        read_dataset(tmp_path)
+
+
+def test_stages_report_each_stage_and_the_headline_table():
+    from hsds_mj.progress import Stages
+    stream = io.StringIO()
+    with Stages(True, stream) as stages:
+        for name in ("flight", "sensors", "files", "plots"):
+            with stages(name):
+                pass
+        stages.report({"t0_after_interface_s": 272.4, "t0_altitude_m": 159.7e3, "peak_axial_decel_m_s2": 114.5,
+                       "peak_axial_decel_altitude_m": 239e3, "descent_duration_s": 9313.0,
+                       "impact_speed_m_s": 4.4, "landing_latitude_deg": -10.34, "landing_longitude_deg": 167.66})
+    text = stream.getvalue()
+    for word in ("flight", "sensors", "files", "plots", "t0", "159.7 km", "114.5 m/s²", "2 h 35 min", "4.40 m/s",
+                 "10.34° S, 167.66° E", "total"):
+        assert word in text, word
+    quiet = io.StringIO()
+    with Stages(False, quiet) as stages, stages("flight"):
+        stages.report({})
+    assert quiet.getvalue() == ""

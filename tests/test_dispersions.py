@@ -49,6 +49,7 @@ def test_sample_k_is_reproducible_alone_and_differs_from_sample_j():
     assert a == b and a != c
 
 
+@pytest.mark.slow
 def test_simulate_samples_reports_a_spread():
     spread = simulate_samples(None, 3, seed=5)
     assert list(spread.columns) == ["mean", "std", "min", "max"]

@@ -198,6 +198,7 @@ def default_flight():
     return result
 
 
+@pytest.mark.slow
 def test_default_mission_has_no_warning_and_the_contract_frames(default_flight):
     r = default_flight
     assert list(r.events["event"]) == ["entry_interface", "peak_deceleration", "s0", "t0", "pilot_inflated",
@@ -215,6 +216,7 @@ def test_default_mission_has_no_warning_and_the_contract_frames(default_flight):
     assert "hasi_servo_fx_m_s2" in r.sites and "main_line_tension_n" in r.loads
 
 
+@pytest.mark.slow
 def test_opening_shock_and_shield_falls_away(default_flight):
     r = default_flight
     tr = r.truth.set_index("time_from_t0_s")
@@ -250,6 +252,7 @@ def test_halving_every_timestep(calm, default_flight):
 
 
 
+@pytest.mark.slow
 def test_simulate_6dof_leaves_no_passive_callback_behind(default_flight):
     """MuJoCo's mjcb_passive is process-global: after a flight, a later model (the render scene, a
     user's) must not run the flight callback."""

@@ -6,6 +6,9 @@ import pytest
 import hsds_mj
 from hsds_mj.io.dataset import read_dataset
 
+#: Three whole 3-DoF datasets.
+pytestmark = pytest.mark.slow
+
 HSDS_V31 = ("HASI_XSERVO", "HASI_XPIEZO", "HASI_YPIEZO", "HASI_ZPIEZO", "HASI_PIEZO_IMPACT", "HASI_PPI_CORR",
             "HASI_PPI_UNCORR", "HASI_TEM_CORR", "HASI_TEM_UNCORR", "SSP_APIV", "SSP_APIS", "SSP_ACCI_IMPACT",
             "GCMS_N2", "GCMS_CH4", "GCMS_AR", "GCMS_OTHER", "DWE_ZWIND", "DISR_ALT", "DISR_SZA", "RAU1", "RAU2",

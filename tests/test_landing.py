@@ -35,6 +35,7 @@ def runs():
     return {name: drop(name) for name in PRESET_NAMES}
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", PRESET_NAMES)
 def test_each_preset_inside_its_documented_ranges(runs, name):
     got = pulse_metrics(runs[name])
@@ -42,6 +43,7 @@ def test_each_preset_inside_its_documented_ranges(runs, name):
         assert lo - 1e-9 <= got[metric] <= hi + 1e-9, (metric, got[metric], lo, hi)
 
 
+@pytest.mark.slow
 def test_soils_hand_off_to_contacts_and_keep_the_crater(runs):
     """After the pulse (and, on damp sand, its bounce: S7) the probe rests in its own hole (the crater is not
     pushed back out, as MuJoCo soft contact alone would do): its lowest point stays within the elastic
@@ -58,12 +60,14 @@ def test_soils_hand_off_to_contacts_and_keep_the_crater(runs):
     assert np.all(pen[np.argmax(pen > 0.0):] > 0.0)
 
 
+@pytest.mark.slow
 def test_heavier_probe_digs_deeper():
     light, heavy = drop(mass_kg=202.423), drop(mass_kg=319.0)
     assert heavy.penetration > light.penetration * 1.2
     assert pulse_metrics(heavy)["peak_decel_m_s2"] < pulse_metrics(light)["peak_decel_m_s2"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["damp_sand", "gravel"])
 def test_halving_the_impact_timestep_changes_the_pulse_below_2_percent(runs, name):
     a = pulse_metrics(runs[name])
@@ -130,6 +134,7 @@ def test_a_buried_cap_leaves_a_hole_of_the_dm_radius():
     assert min(gaps) > -1e-3
 
 
+@pytest.mark.slow
 def test_drift_and_bounce_take_the_probe_out_of_its_hole_and_friction_stops_it():
     """Drifting at 1 m/s at touchdown, the DM keeps its drift through the pulse (the law is normal only),
     bounces at ~0.6 m/s (damp sand, S7) and comes down beyond the rim; it slides on the flat, friction
@@ -152,6 +157,7 @@ def _rocking(tilt, rolling_m, duration_s=12.0):
     return m, landing_motion(m)
 
 
+@pytest.mark.slow
 def test_rocking_on_the_flat_has_the_rolling_pendulum_period():
     """Without rolling resistance the probe rocks on the flat by rolling its foredome sphere: small-amplitude
     period 2 pi sqrt((I + m h^2) / (m g l)), with l the CoM-to-sphere-centre distance and h = R - l the CoM
@@ -169,6 +175,7 @@ def test_rocking_on_the_flat_has_the_rolling_pendulum_period():
     assert 0.95 < per_swing < 1.0
 
 
+@pytest.mark.slow
 def test_rolling_resistance_is_coulomb_damping_of_the_rocking():
     """A rolling-resistance torque mu_r N opposes the rocking: each half swing loses the same angle,
     2 mu_r / l (Coulomb damping of the pendulum m g l theta, N ~ m g), until the tilt is below
@@ -193,6 +200,7 @@ def default_mission():
     return m
 
 
+@pytest.mark.slow
 def test_default_landing_is_the_real_one(default_mission):
     """The whole default flight's landing against what is known of the real one (FACTS §4: S7, S34): the
     12 cm hole, out of it onto the flat, a 30-40 cm slide, five-ish wobbles each about half the one before,
@@ -204,6 +212,7 @@ def test_default_landing_is_the_real_one(default_mission):
     assert 5.0 < table.loc["slide_end_tilt_deg", "simulated"] < 25.0
 
 
+@pytest.mark.slow
 def test_the_touchdown_tool_reflies_the_flown_landing(default_mission):
     """touchdown_state reads the default flight's contact state (0.35 E / 0.60 S m/s, 4.36 m/s down, 0.33 deg,
     2.9 rpm); the DM alone dropped in that state, in the site's winds, lands as the flight did: same
@@ -224,6 +233,7 @@ def test_the_touchdown_tool_reflies_the_flown_landing(default_mission):
     assert again["final_tilt_deg"] == pytest.approx(flown["final_tilt_deg"], abs=0.2)
 
 
+@pytest.mark.slow
 def test_default_mission_lands_on_the_soil_law(default_mission):
     """The whole default flight: the summary's impact figures come from the MuJoCo run, the impact frame is
     the 3-DoF's columns plus the penetrometer at >= 10 kHz over 1 s, the HASI piezo buffer covers -0.5 to

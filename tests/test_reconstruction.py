@@ -11,6 +11,9 @@ from hsds_mj.reconstruction import _per_node
 from hsds_mj.reconstruction.entry import axial_deceleration
 from hsds_mj.scenario import load_scenario, scenario_with
 
+#: Two whole 3-DoF datasets, reconstructed.
+pytestmark = pytest.mark.slow
+
 KEYS = ("t0_altitude_error_m", "landing_point_error_km", "descent_altitude_error_max_rel",
         "descent_altitude_error_rms_m", "entry_altitude_error_at_peak_decel_m")
 

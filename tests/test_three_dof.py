@@ -82,6 +82,7 @@ def test_terminal_velocity_under_each_parachute(phase, chute):
     assert -y[3] == pytest.approx(math.sqrt(2 * mass * g / (rho * cda)), rel=0.005)
 
 
+@pytest.mark.slow
 def test_halving_tolerance_moves_impact_by_less_than_a_tenth_of_a_second(default_flight):
     sim = load_scenario().simulation
     tighter = scenario_with(load_scenario(), **{"simulation.rtol": sim.rtol / 2, "simulation.atol_m": sim.atol_m / 2})
@@ -146,6 +147,7 @@ def test_default_scenario_lands_at_the_targeted_site(default_flight):
     assert s["zonal_drift_km"] > 0                         # prograde winds carry it east
 
 
+@pytest.mark.slow
 def test_deterministic(default_flight):
     again = td.simulate_3dof(load_scenario())
     assert again.truth.equals(default_flight.truth)

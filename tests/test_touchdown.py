@@ -50,6 +50,7 @@ def test_same_inputs_give_identical_motion():
     pd.testing.assert_frame_equal(a, b, check_exact=True)
 
 
+@pytest.mark.slow
 def test_leaving_the_hole_needs_the_bounce_and_the_drift():
     """The damp-sand bounce (~0.62 m/s, above the sqrt(2 g d) = 0.57 m/s that lifts the probe out of its
     12 cm hole) carries the probe over the rim only with enough drift: at 0.35 m/s it comes down on the
@@ -102,6 +103,7 @@ def test_tilt_leans_the_axis_toward_its_azimuth(azimuth):
     assert state["tilt_azimuth_deg"] == pytest.approx(azimuth, abs=1e-3)
 
 
+@pytest.mark.slow
 def test_cli_from_flight_reflies_the_scenario_landing_on_another_soil(capsys):
     """--from-flight flies the scenario, then drops the DM in its contact state (site winds) onto the
     changed surface: on gravel the same touchdown digs less than on the scenario's damp sand."""

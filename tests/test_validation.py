@@ -11,6 +11,9 @@ from hsds_mj.io.dataset import read_dataset, sha256_file
 from hsds_mj.io.mission_format import read_dat, write_dat
 from hsds_mj.validation import validate_dataset
 
+#: A whole 3-DoF dataset.
+pytestmark = pytest.mark.slow
+
 
 @pytest.fixture(scope="module")
 def clean(tmp_path_factory):

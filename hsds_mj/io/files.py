@@ -153,7 +153,7 @@ def write_folder(out_dir, overwrite: bool, fill) -> Path:
     return out
 
 
-def check_name(name, key: str, file="<data>") -> str:
+def check_name(name, key: str, file="write_dataset()") -> str:
     """``name`` if it is a valid parameter / table name (:data:`NAME_RE`), else InputError."""
     if not isinstance(name, str) or not NAME_RE.fullmatch(name):
         raise InputError(file, key, name, "a name of letters, digits and '_' starting with a letter "

@@ -186,11 +186,12 @@ def _cmd_atmosphere(a):
 def _cmd_tune_impact(a):
     import pandas as pd
 
-    from .io.files import check_file, write_atomic
+    from .io.files import check_file, check_input_file, write_atomic
     from .surface import plot_fit, tune_impact, write_params_toml
     for key, path in (("--out", a.out), ("--plot", a.plot)):
         if path:
             check_file(path, a.overwrite, key)
+    check_input_file(a.target, "--target", max_bytes=None)
     try:
         target = pd.read_csv(a.target)
     except (OSError, ValueError) as exc:
@@ -285,7 +286,8 @@ COMMANDS = {"campaign": _cmd_campaign, "render": _cmd_render, "generate": _cmd_g
 
 #: Python parameter names in library errors -> the flags a user of the command line gave.
 FLAGS = {"out": "--out", "out_dir": "--out", "overwrite": "--overwrite", "mass_kg": "--mass-kg",
-         "speed_m_s": "--speed-m-s", "duration_s": "--duration-s", "stills": "--stills"}
+         "speed_m_s": "--speed-m-s", "duration_s": "--duration-s", "stills": "--stills", "drift_m_s": "--drift-m-s",
+         "tilt_deg": "--tilt-deg", "tilt_azimuth_deg": "--tilt-azimuth-deg", "spin_rpm": "--spin-rpm"}
 #: Optional packages -> the extra that installs them.
 EXTRAS = {"imageio": "render", "imageio_ffmpeg": "render", "dask": "distributed", "distributed": "distributed"}
 

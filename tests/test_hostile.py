@@ -28,8 +28,8 @@ NOT_WRITABLE = "/sys/hsds-mj-test/out"
 
 
 def _tree(root: Path) -> dict:
-    """Every path under ``root`` with its bytes (None for folders)."""
-    return {p.relative_to(root).as_posix(): (None if p.is_dir() else p.read_bytes())
+    """Every path under ``root`` with its bytes (None for folders, "special" for pipes)."""
+    return {p.relative_to(root).as_posix(): (p.read_bytes() if p.is_file() else None if p.is_dir() else "special")
             for p in sorted(root.rglob("*"))}
 
 
@@ -320,6 +320,12 @@ def test_numbers_too_large_or_not_numbers(hsds, tmp_path, old, new, key):
     ["campaign", "--runs", "ten", "--out", "c"],
     ["tune-impact", "--target", "t.csv", "--out", "p.toml", "--mass-kg", "nan"],
     ["render", "--out", "v.mp4", "--width", 7],
+    ["render", "--out", "v.mp4", "--fps", "inf"],
+    ["render", "--out", "v.mp4", "--duration", 1e12],
+    ["touchdown", "--duration-s", 1e9],
+    ["touchdown", "--speed-m-s", "nan"],
+    ["touchdown", "--drift-m-s", "1e999,0"],
+    ["touchdown", "--tilt-deg", 400],
     ["render", "--out", "v.gif"],
     ["generate", "--run", 3, "--out", "o"],
 ])
@@ -335,6 +341,26 @@ def test_scenario_that_is_a_folder_or_undecodable(hsds, tmp_path):
     (tmp_path / "u.toml").write_bytes("[scenario]\nname = 'x'\n".encode("utf-16"))
     _, _, line = hsds("generate", tmp_path / "u.toml", "--out", "o", "--quiet")
     assert "u.toml" in line
+
+
+def test_pipes_and_devices_are_refused_not_read_forever(hsds, tmp_path):
+    fifo = tmp_path / "pipe.toml"
+    os.mkfifo(fifo)
+    _, _, line = hsds("simulate", fifo, "--out", "o")
+    assert "pipe.toml" in line and "regular file" in line
+    specs = tmp_path / "specs"
+    shutil.copytree(DEFAULT_SPEC_DIR, specs)
+    os.mkfifo(specs / "zz.toml")
+    scenario = _scenario_file(tmp_path, **{"sensors.spec_dir": str(specs)})
+    _, _, line = hsds("generate", scenario, "--out", "o", "--quiet")
+    assert "zz.toml" in line
+    if Path("/dev/zero").exists():
+        _, _, line = hsds("tune-impact", "--target", "/dev/zero", "--out", "p.toml")
+        assert "/dev/zero" in line
+    (tmp_path / "ds").mkdir()
+    os.mkfifo(tmp_path / "ds" / "summary.json")
+    _, _, line = hsds("validate", tmp_path / "ds")
+    assert "summary.json" in line
 
 
 @pytest.mark.parametrize("content, key", [

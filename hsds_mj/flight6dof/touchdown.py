@@ -107,6 +107,29 @@ def touchdown_state(m: Mission) -> dict:
             "spin_rpm": float(v[3] * 30.0 / math.pi), "mass_kg": float(m.fm.physical_mass(DM))}
 
 
+#: The touchdown states ``touchdown`` accepts: (low, high) per keyword, low exclusive where it is 0 for a
+#: speed, mass or duration (E: well beyond any parachute landing; the drop is stepped for duration_s).
+STATE_LIMITS = {"speed_m_s": (0.0, 100.0), "drift_m_s": (-50.0, 50.0), "tilt_deg": (0.0, 89.0),
+                "tilt_azimuth_deg": (-360.0, 360.0), "spin_rpm": (-600.0, 600.0), "mass_kg": (0.0, 1000.0),
+                "duration_s": (0.0, 600.0)}
+_OPEN_BELOW = ("speed_m_s", "mass_kg", "duration_s")
+
+
+def _check_state(**values):
+    """InputError for a touchdown keyword that is no finite number in its STATE_LIMITS range."""
+    for key, value in values.items():
+        if value is None:
+            continue
+        lo, hi = STATE_LIMITS[key]
+        items = value if key == "drift_m_s" else (value,)
+        for v in items:
+            ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v <= hi and \
+                (v > lo if key in _OPEN_BELOW else v >= lo)
+            if not ok:
+                raise InputError("touchdown()", key, value, f"finite numbers in {'(' if key in _OPEN_BELOW else '['}"
+                                                            f"{lo:g}, {hi:g}]")
+
+
 def touchdown(scenario: Scenario | None = None, *, surface: str | None = None, params: dict | None = None,
               speed_m_s: float | None = None, drift_m_s: tuple | None = None, tilt_deg: float | None = None,
               tilt_azimuth_deg: float | None = None, spin_rpm: float | None = None, mass_kg: float | None = None,
@@ -125,6 +148,8 @@ def touchdown(scenario: Scenario | None = None, *, surface: str | None = None, p
     ``still_air`` (default: True, False with ``from_flight``) turns the scenario's winds off.
     ``aero=False`` drops the DM's aerodynamic forces. The foredome apex starts CLEARANCE_M above the surface.
     """
+    _check_state(speed_m_s=speed_m_s, drift_m_s=drift_m_s, tilt_deg=tilt_deg, tilt_azimuth_deg=tilt_azimuth_deg,
+                 spin_rpm=spin_rpm, mass_kg=mass_kg, duration_s=duration_s)
     sc = scenario if scenario is not None else load_scenario()
     state = {"speed_m_s": speed_m_s, "drift_m_s": drift_m_s, "tilt_deg": tilt_deg,
              "tilt_azimuth_deg": tilt_azimuth_deg, "spin_rpm": spin_rpm, "mass_kg": mass_kg}

@@ -27,7 +27,7 @@ import pyarrow.parquet as pq
 
 from hsds_mj.errors import InputError
 from hsds_mj.io import plots as quicklook_plots
-from hsds_mj.io.files import check_name, inside, write_folder
+from hsds_mj.io.files import check_input_file, check_name, inside, write_folder
 from hsds_mj.io.mission_format import read_dat, write_dat
 from hsds_mj.progress import Stages
 from hsds_mj.scenario.loader import scenario_to_dict
@@ -94,6 +94,7 @@ def write_parquet(path: Path, frame: pd.DataFrame) -> None:
 
 
 def _read_table(path: Path, reader, what: str):
+    check_input_file(path, max_bytes=None)
     try:
         return reader(path)
     except (OSError, ValueError, UnicodeDecodeError, pa.ArrowException) as exc:

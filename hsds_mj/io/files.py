@@ -153,6 +153,27 @@ def write_folder(out_dir, overwrite: bool, fill) -> Path:
     return out
 
 
+#: The largest text input read whole (a scenario, a sensor spec, a presets file) [bytes].
+MAX_TEXT_BYTES = 16 * 2 ** 20
+
+
+def check_input_file(path, key: str = "<file>", max_bytes: int | None = MAX_TEXT_BYTES) -> Path:
+    """``path`` if it is a regular file (not a folder, device or pipe, which could block or never end) of
+    at most ``max_bytes``, else InputError naming it."""
+    path = Path(path)
+    try:
+        ok, size = path.is_file(), path.stat().st_size if path.is_file() else 0
+    except (OSError, RuntimeError) as exc:
+        raise InputError(path, key, str(path), f"a readable file ({exc})") from None
+    if not ok:
+        what = ("Is a directory" if path.is_dir() else os.strerror(errno.ENOENT) if not path.exists()
+                else "a pipe or device, not a regular file")
+        raise InputError(path, key, what, "a readable regular file")
+    if max_bytes is not None and size > max_bytes:
+        raise InputError(path, key, f"{size} bytes", f"a file of at most {max_bytes} bytes")
+    return path
+
+
 def check_name(name, key: str, file="write_dataset()") -> str:
     """``name`` if it is a valid parameter / table name (:data:`NAME_RE`), else InputError."""
     if not isinstance(name, str) or not NAME_RE.fullmatch(name):

@@ -22,6 +22,8 @@ import numpy as np
 from ..errors import InputError
 
 CAMERAS = ("chase", "side", "ground")
+MAX_FPS = 240.0
+MAX_FRAMES = 1_000_000                # about 9 h at 30 fps
 FULL_MISSION_S = 180.0                # default pacing: the whole mission in three minutes of video
 BACKENDS = ("egl", "osmesa")
 #: Landing-site camera, relative to the landing point (east, north, up) [m].
@@ -470,8 +472,11 @@ def render(source, out, *, camera: str = "chase", width: int = 1280, height: int
     for key, v in (("--width", width), ("--height", height)):
         if int(v) != v or v < 16 or v % 2:
             raise InputError("<command line>", key, v, "an even number of pixels, at least 16")
-    if not fps > 0:
-        raise InputError("<command line>", "--fps", fps, "a positive number")
+    if not (math.isfinite(fps) and 0 < fps <= MAX_FPS):
+        raise InputError("<command line>", "--fps", fps, f"a number in (0, {MAX_FPS:g}]")
+    if duration_s is not None and not (math.isfinite(duration_s) and 0 < duration_s * fps <= MAX_FRAMES):
+        raise InputError("<command line>", "--duration", duration_s,
+                         f"seconds > 0 with at most {MAX_FRAMES} frames at --fps {fps:g}")
     if out.is_dir() or (out.exists() and not overwrite):
         raise InputError(out, "--out", str(out), "a new file name (or --overwrite to replace a file)")
     if stills is not None:

@@ -15,6 +15,7 @@ from hsds_mj.environment.atmosphere import ATMOSPHERE_MODELS
 from hsds_mj.environment.rotation import MODELS as ROTATION_MODEL_TABLE
 from hsds_mj.environment.winds import WIND_MODELS
 from hsds_mj.errors import InputError
+from hsds_mj.io.files import check_input_file
 from hsds_mj.surface.presets import PRESET_NAMES
 from hsds_mj.surface.soil import SoilParams
 from hsds_mj.vehicle.aero import DATA_DIR as AERO_DATA_DIR
@@ -369,7 +370,12 @@ def default_scenario_path() -> Path:
 
 def load_scenario(path: str | Path | None = None) -> Scenario:
     """Read and validate a scenario TOML file (None: the packaged default)."""
-    p = Path(default_scenario_path() if path is None else path).expanduser().resolve()
+    p = Path(default_scenario_path() if path is None else path).expanduser()
+    try:
+        p = p.resolve()
+    except (OSError, RuntimeError) as exc:
+        raise InputError(p, "<file>", str(exc), "a readable UTF-8 TOML scenario file") from None
+    check_input_file(p)
     try:
         with open(p, "rb") as fh:
             data = tomllib.load(fh)

@@ -17,7 +17,7 @@ import numpy as np
 
 from hsds_mj.constants import G0_M_S2
 from hsds_mj.errors import InputError
-from hsds_mj.io.files import check_name
+from hsds_mj.io.files import check_input_file, check_name
 from hsds_mj.sensing.truth_at_sensor import QUANTITIES, TRUTH_VARIABLES
 from ..flight6dof.model import SENSOR_SITES
 
@@ -434,7 +434,7 @@ def load_sensor_specs(spec_dir=None) -> dict[str, SensorSpec]:
     raw, packets = {}, {}
     for file in files:
         try:
-            doc = tomllib.loads(file.read_text(encoding="utf-8"))
+            doc = tomllib.loads(check_input_file(file).read_text(encoding="utf-8"))
         except tomllib.TOMLDecodeError as exc:
             raise InputError(file, "<toml>", str(exc), "valid TOML") from None
         except (OSError, UnicodeDecodeError) as exc:

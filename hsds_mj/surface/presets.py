@@ -9,6 +9,7 @@ from pathlib import Path
 
 from hsds_mj.constants import G0_M_S2
 from hsds_mj.errors import InputError
+from hsds_mj.io.files import check_input_file
 from hsds_mj.surface.soil import FITTABLE, SoilParams
 
 #: The packaged presets file.
@@ -42,7 +43,7 @@ def _read(path=None) -> tuple[Path, dict]:
     """Parse and validate a presets file; returns (path, {reference, presets, ranges, calibration})."""
     path = PRESETS_FILE if path is None or str(path) == "" else Path(path)
     try:
-        raw = tomllib.loads(path.read_text(encoding="utf-8"))
+        raw = tomllib.loads(check_input_file(path).read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError) as exc:
         raise InputError(path, "<file>", str(path), f"a readable UTF-8 surface presets TOML file ({exc})") from None
     except tomllib.TOMLDecodeError as exc:

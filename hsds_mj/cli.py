@@ -133,6 +133,7 @@ def _cmd_reconstruct(a):
 
 
 def _cmd_generate(a):
+    from .io.files import check_apart
     from .pipeline import generate
     if a.from_campaign is not None:
         from .campaign import campaign_run_scenario
@@ -141,6 +142,7 @@ def _cmd_generate(a):
             key, value = ("--run", None) if a.run is None else (clash[0], getattr(a, clash[0].strip("-").lower()))
             raise InputError("<command line>", key, value,
                              "--from-campaign takes --run K and no SCENARIO, --seed or --dof (they would change the run)")
+        check_apart(a.out, a.from_campaign, "--out")
         scenario = campaign_run_scenario(a.from_campaign, a.run)
         out = generate(scenario, out=a.out, overwrite=a.overwrite, progress=not a.quiet)
         print(f"dataset of campaign run {a.run} written to {out}")
@@ -165,14 +167,26 @@ def _cmd_simulate(a):
     return 0
 
 
+#: File types a --plot may have (what matplotlib writes).
+PLOT_SUFFIXES = (".png", ".pdf", ".svg", ".jpg", ".jpeg")
+
+
+def _check_plot(path, overwrite: bool):
+    from .io.files import check_file
+    if Path(path).suffix.lower() not in PLOT_SUFFIXES:
+        raise InputError("<command line>", "--plot", str(path), "a file name ending in " + ", ".join(PLOT_SUFFIXES))
+    check_file(path, overwrite, "--plot")
+
+
 def _cmd_atmosphere(a):
     from .environment.atmosphere import ATMOSPHERE_MODELS, atmosphere_dataframe, plot_atmosphere
     from .io.files import check_file, write_atomic
     if a.model not in ATMOSPHERE_MODELS:
         raise InputError("<command line>", "MODEL", a.model, f"one of {', '.join(ATMOSPHERE_MODELS)}")
-    for key, path in (("--csv", a.csv), ("--plot", a.plot)):
-        if path:
-            check_file(path, a.overwrite, key)
+    if a.csv:
+        check_file(a.csv, a.overwrite, "--csv")
+    if a.plot:
+        _check_plot(a.plot, a.overwrite)
     df = atmosphere_dataframe(a.model)
     if a.csv:
         write_atomic(a.csv, lambda p: df.to_csv(p, index=False, float_format="%.8g"), a.overwrite)
@@ -188,9 +202,9 @@ def _cmd_tune_impact(a):
 
     from .io.files import check_file, check_input_file, write_atomic
     from .surface import plot_fit, tune_impact, write_params_toml
-    for key, path in (("--out", a.out), ("--plot", a.plot)):
-        if path:
-            check_file(path, a.overwrite, key)
+    check_file(a.out, a.overwrite, "--out")
+    if a.plot:
+        _check_plot(a.plot, a.overwrite)
     check_input_file(a.target, "--target", max_bytes=None)
     try:
         target = pd.read_csv(a.target)

@@ -70,7 +70,7 @@ class Stages:
         """Time the stage ``name`` (repeated stages add up); ``detail`` is shown beside it."""
         first = name not in self.times
         if first:
-            self._say(f"hsds: {name:8s} {detail}".rstrip() + " ...", end="\n" if self.bars else "")
+            self._say(f"hsds: {name:<8s}" + (f" {detail}" if detail else "") + " ...", end="\n" if self.bars else "")
             self._open = not self.bars
         start = time.perf_counter()
         yield

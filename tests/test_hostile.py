@@ -109,6 +109,17 @@ def test_reconstruct_into_a_user_folder_refused_before_reading(hsds, user, tmp_p
         assert str(user) in line
 
 
+def test_an_output_never_replaces_its_own_input(hsds, tmp_path):
+    ds = tmp_path / "ds"
+    write_folder(ds, False, _fill("a dataset"))
+    for argv in (["reconstruct", ds, "--out", ds, "--overwrite"], ["reconstruct", ds / "data", "--out", ds],
+                 ["render", ds, "--out", "v.mp4", "--stills", ds, "--overwrite"],
+                 ["generate", "--from-campaign", ds, "--run", 0, "--out", ds, "--overwrite"]):
+        _, _, line = hsds(*argv)
+        assert "apart from the input" in line
+    assert (ds / "f.txt").read_text() == "a dataset"
+
+
 def test_reconstruct_of_no_dataset_leaves_no_out(hsds, tmp_path):
     (tmp_path / "ds").mkdir()
     _, _, line = hsds("reconstruct", tmp_path / "ds", "--out", tmp_path / "r")
@@ -327,6 +338,8 @@ def test_numbers_too_large_or_not_numbers(hsds, tmp_path, old, new, key):
     ["touchdown", "--drift-m-s", "1e999,0"],
     ["touchdown", "--tilt-deg", 400],
     ["render", "--out", "v.gif"],
+    ["atmosphere", "hasi2005", "--plot", "p.txt"],
+    ["tune-impact", "--target", "t.csv", "--out", "p.toml", "--plot", "fit"],
     ["generate", "--run", 3, "--out", "o"],
 ])
 def test_absurd_values_refused_up_front(hsds, tmp_path, argv):

@@ -78,6 +78,14 @@ def check_out_dir(out_dir, overwrite: bool, key: str = "out_dir") -> Path:
     return check_writable(out, key)
 
 
+def check_apart(out, source, key: str = "out") -> None:
+    """InputError if the output ``out`` is the input folder ``source`` or holds it (writing ``out`` would
+    replace what is being read)."""
+    o, src = Path(out).absolute().resolve(), Path(source).absolute().resolve()
+    if src == o or src.is_relative_to(o):
+        raise InputError(out, key, str(out), f"a folder apart from the input {source} (it would be replaced)")
+
+
 def _rename_noreplace(src: Path, dst: Path) -> None:
     """Rename the folder ``src`` to ``dst``, which may be missing or an empty folder; FileExistsError if
     ``dst`` holds anything (a rename onto a folder fails unless it is empty; onto a missing name it is

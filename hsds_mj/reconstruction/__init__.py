@@ -257,8 +257,9 @@ def reconstruct(directory, out, aoa: bool = False, overwrite: bool = False) -> d
     plots) and return the comparison figures (interface_contract.md keys). ``out`` is written whole or
     not at all, by the rules of hsds_mj.io.files.write_folder (``overwrite``: replace a folder hsds-mj
     wrote); the dataset is checked before anything is computed."""
-    from ..io.files import check_out_dir, write_folder
+    from ..io.files import check_apart, check_out_dir, write_folder
     from .compare import compare
+    check_apart(out, directory)
     check_out_dir(out, overwrite, "out")
     ds = read_dataset(directory)
     check_inputs(ds, truth=True)

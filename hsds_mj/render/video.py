@@ -461,7 +461,7 @@ def render(source, out, *, camera: str = "chase", width: int = 1280, height: int
     (default: the pacing that fits the whole mission into ``FULL_MISSION_S``). ``out`` and ``stills``
     are written whole or not at all (hsds_mj.io.files); an existing ``out`` file, or a ``stills`` folder
     hsds-mj wrote, is replaced only with ``overwrite``. Returns ``out``."""
-    from ..io.files import check_out_dir, write_atomic, write_folder
+    from ..io.files import check_apart, check_out_dir, write_atomic, write_folder
     from .replay import Replay
     from .scene import flight_bodies
 
@@ -480,6 +480,8 @@ def render(source, out, *, camera: str = "chase", width: int = 1280, height: int
     if out.is_dir() or (out.exists() and not overwrite):
         raise InputError(out, "--out", str(out), "a new file name (or --overwrite to replace a file)")
     if stills is not None:
+        if isinstance(source, (str, Path)):
+            check_apart(stills, source, "--stills")
         check_out_dir(stills, overwrite, "--stills")
     rig = CameraRig(camera, fps)
     truth, events_df, bodies, penetration = load_source(source)

@@ -12,6 +12,7 @@ import pytest
 from hsds_mj.errors import InputError
 from hsds_mj.io import dataset as dataset_module
 from hsds_mj.io.dataset import read_dataset, write_dataset, write_dataset_from_flight, write_truth_folder
+from hsds_mj.io.files import MARKER
 from hsds_mj.io.mission_format import read_dat, write_dat
 from hsds_mj.io.plots import quicklook
 from hsds_mj.scenario.schema import Scenario
@@ -130,7 +131,7 @@ def test_dataset_round_trip_and_manifest(tmp_path):
     assert manifest["seeds"] == {"master": 11} and manifest["scenario"]["scenario"]["name"] == "test"
     assert {"hsds_mj", "numpy", "scipy", "pandas", "mujoco", "python"} <= set(manifest["versions"])
     on_disk = {p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file()}
-    assert on_disk == set(manifest["files"]) | {"manifest.json"}
+    assert on_disk == set(manifest["files"]) | {"manifest.json", MARKER}
     for rel, digest in manifest["files"].items():
         assert hashlib.sha256((out / rel).read_bytes()).hexdigest() == digest, rel
     assert json.loads((out / "summary.json").read_text()) == ds.summary
@@ -148,16 +149,22 @@ def test_dataset_bytes_are_deterministic_plots_included(tmp_path):
         assert (a / rel).read_bytes() == (b / rel).read_bytes(), rel
 
 
-def test_existing_folder_is_refused_unless_overwrite(tmp_path):
+def test_overwrite_replaces_only_a_folder_hsds_wrote(tmp_path):
     args = _arguments()
     out = tmp_path / "run"
     out.mkdir()
     (out / "stale.txt").write_text("old")
+    for overwrite in (False, True):                                     # a user's folder: never replaced
+        with pytest.raises(InputError, match="stale|exist|hsds-mj wrote"):
+            write_dataset(out, plots=False, overwrite=overwrite, **args)
+        assert sorted(p.name for p in out.iterdir()) == ["stale.txt"]
+    (out / "stale.txt").unlink()
+    write_dataset(out, plots=False, **args)                             # an empty folder is fine
     with pytest.raises(InputError):
         write_dataset(out, plots=False, **args)
-    assert (out / "stale.txt").exists()
-    write_dataset(out, plots=False, overwrite=True, **args)
-    assert not (out / "stale.txt").exists() and (out / "manifest.json").is_file()
+    (out / "extra.txt").write_text("x")
+    write_dataset(out, plots=False, overwrite=True, **args)             # ours: replaced whole
+    assert not (out / "extra.txt").exists() and (out / "manifest.json").is_file()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["run"]
 
 
@@ -217,9 +224,54 @@ def test_flight_result_adapters_write_truth_and_dataset(tmp_path):
     result = FlightResult(truth=args["truth"], events=args["events"], summary=args["summary"], impact=impact)
     truth_dir = write_truth_folder(tmp_path / "truth_only", result, Scenario())
     assert sorted(p.relative_to(truth_dir).as_posix() for p in truth_dir.rglob("*") if p.is_file()) == [
-        "events.csv", "summary.json", "truth/impact.csv", "truth/trajectory.csv"]
+        ".hsds-mj", "events.csv", "summary.json", "truth/impact.parquet", "truth/trajectory.csv"]
     out = write_dataset_from_flight(tmp_path / "full", result, Scenario(), args["data"], plots=False)
     ds = read_dataset(out)
     assert ds.manifest["seeds"] == {"master_seed": Scenario().info.master_seed}
     assert ds.manifest["scenario"]["sensors"]["packet_loss_probability"] == 0.0
     assert list(ds.truth_extra) == ["impact"] and sorted(ds.data) == sorted(args["data"])
+
+
+def test_truth_tables_are_parquet_exact_and_byte_deterministic(tmp_path):
+    args = _arguments()
+    rng = np.random.default_rng(3)
+    bodies = pd.DataFrame({"et_s": np.repeat(np.arange(50.0), 2), "body": ["dm", "shield"] * 50,
+                           "x_bodyfixed_m": rng.normal(2.6e6, 1e3, 100), "qw": rng.random(100)})
+    result = FlightResult(truth=args["truth"], events=args["events"], summary=args["summary"], bodies=bodies)
+    a = write_truth_folder(tmp_path / "a", result, Scenario())
+    b = write_truth_folder(tmp_path / "b", result, Scenario())
+    assert (a / "truth" / "bodies.parquet").read_bytes() == (b / "truth" / "bodies.parquet").read_bytes()
+    assert not (a / "truth" / "bodies.csv").exists()
+    back = read_dataset(a).truth_extra["bodies"]
+    pd.testing.assert_frame_equal(back, bodies, check_exact=True)
+    with pytest.raises(InputError, match="letters, digits"):
+        write_dataset(tmp_path / "c", plots=False, truth_extra={"../x": bodies}, **args)
+    assert not (tmp_path / "c").exists() and not (tmp_path / "x.parquet").exists()
+
+
+def test_read_dataset_names_what_is_missing(tmp_path):
+    with pytest.raises(InputError, match="none of them"):
+        read_dataset(tmp_path)
+    (tmp_path / "summary.json").write_text("[]")
+    with pytest.raises(InputError, match="summary.json"):
+        read_dataset(tmp_path)
+
+
+def test_stages_report_each_stage_and_the_headline_table():
+    from hsds_mj.progress import Stages
+    stream = io.StringIO()
+    with Stages(True, stream) as stages:
+        for name in ("flight", "sensors", "files", "plots"):
+            with stages(name):
+                pass
+        stages.report({"t0_after_interface_s": 272.4, "t0_altitude_m": 159.7e3, "peak_axial_decel_m_s2": 114.5,
+                       "peak_axial_decel_altitude_m": 239e3, "descent_duration_s": 9313.0,
+                       "impact_speed_m_s": 4.4, "landing_latitude_deg": -10.34, "landing_longitude_deg": 167.66})
+    text = stream.getvalue()
+    for word in ("flight", "sensors", "files", "plots", "t0", "159.7 km", "114.5 m/s²", "2 h 35 min", "4.40 m/s",
+                 "10.34° S, 167.66° E", "total"):
+        assert word in text, word
+    quiet = io.StringIO()
+    with Stages(False, quiet) as stages, stages("flight"):
+        stages.report({})
+    assert quiet.getvalue() == ""

@@ -9,7 +9,8 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import least_squares
 
-from ..errors import CalibrationError, InputError
+from ..errors import CalibrationError
+from ..io.files import check_out_dir
 from ..scenario import load_scenario
 from ..scenario.schema import Scenario
 from .model import Flight, Parameter, apply, effective_sigmas, parameters, residuals, simulated
@@ -139,11 +140,8 @@ def calibrate(scenario=None, *, targets, fit, out=None, bounds=None, progress=Tr
     given = not isinstance(targets, (str, Path)) and targets and all(isinstance(t, Target) for t in targets)
     tgs = tuple(targets) if given else read_targets(targets)
     params = parameters(sc, fit, bounds)
-    if out is not None and not overwrite and Path(out).exists() and not (Path(out).is_dir() and
-                                                                         not any(Path(out).iterdir())):
-        # write_folder refuses it too, but only after the flights
-        raise InputError(Path(out), "out_dir", str(out), "a folder that does not exist yet or is empty "
-                         "(or overwrite=True, --overwrite)")
+    if out is not None:
+        check_out_dir(out, overwrite)           # write_folder refuses it too, but only after the flights
     fun = _Flights(sc, params, tgs, settings, progress)
     u0 = np.array([p.start / p.scale for p in params])
     values0, r0 = fun.simulate(u0)

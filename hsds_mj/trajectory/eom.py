@@ -30,10 +30,12 @@ P_ARM_ALT = 8      # impact-mode arming altitude [m]
 P_ATM = 9          # air grid: z0 [m], dz [m], n (the air columns start at 0)
 P_WIND = 12        # wind grid: z0 [m], dz [m], n, offset of its columns in ``air``
 P_CANOPY_TRAILS = 16  # 1: the canopy's drag in the air its line length up-wind (the train); 0: at the body
-N_P = 17
+P_SKIP_CEILING = 17   # altitude [m] above which an entry has skipped out (trajectory.setup.SKIP_OUT_MARGIN_M)
+N_P = 18
 
-#: Event sets of one leg (:func:`event_value`): none; the surface; entry (s0, surface); descent
-#: (impact-mode arming, surface). Every event is a downward crossing and terminal, except the arming.
+#: Event sets of one leg (:func:`event_value`): none; the surface; entry (s0, surface, skip-out: the probe
+#: back above P_SKIP_CEILING); descent (impact-mode arming, surface). Every event is a downward crossing
+#: and terminal, except the arming.
 EVENTS_NONE, EVENTS_SURFACE, EVENTS_ENTRY, EVENTS_DESCENT = 0, 1, 2, 3
 
 #: Columns of :func:`row_quantities`.
@@ -113,7 +115,7 @@ def altitude(y, p):
 @numba.njit(cache=True)
 def n_events(events):
     """Number of event functions of the event set ``events``."""
-    return (0, 1, 2, 2)[events]
+    return (0, 1, 3, 2)[events]
 
 
 @numba.njit(cache=True)
@@ -127,6 +129,8 @@ def event_value(events, k, t, y, phase, p, air, vt):
     """Event function ``k`` of the event set ``events`` (see ``EVENTS_*``) at (t, y)."""
     if events == EVENTS_ENTRY and k == 0:
         return sensed_decel(t, y, phase, p, air, vt) - p[P_S0_DECEL]
+    if events == EVENTS_ENTRY and k == 2:
+        return p[P_SKIP_CEILING] - altitude(y, p)          # crosses down when the probe climbs out
     if events == EVENTS_DESCENT and k == 0:
         return altitude(y, p) - p[P_ARM_ALT]
     return altitude(y, p)

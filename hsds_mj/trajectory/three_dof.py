@@ -29,7 +29,7 @@ from ..vehicle.configuration import DescentVehicle
 from . import eom
 from .dop853 import MAX_EVENTS, coefficients, dense_many, integrate_leg
 from .result import EVENT_ORDER, PHASES, TRUTH_COLUMNS, FlightResult
-from .setup import FlightEnvironment, build_environment, entry_state_q, seed_streams
+from .setup import SKIP_OUT_MARGIN_M, FlightEnvironment, build_environment, entry_state_q, seed_streams, skip_out_error
 
 __all__ = ["R_TITAN_M", "ThreeDof", "entry_model", "entry_state_q", "event_table", "fly_entry", "integrate",
            "simulate_3dof", "summarise", "tabulate"]
@@ -154,8 +154,11 @@ def fly_entry(model: ThreeDof, y, ablation_rtol: float = 1e-4):
     by s0 equals the scenario's ablation_mass_kg within ``ablation_rtol``."""
     ev, sim, veh = model.sc.events, model.sc.simulation, model.sc.vehicle
     target = math.log(veh.mass_entry_kg / (veh.mass_entry_kg - veh.ablation_mass_kg))
+    model.p[eom.P_SKIP_CEILING] = model.altitude(y) + SKIP_OUT_MARGIN_M
     for _ in range(6):
         sol = _solve(model, 0, 0.0, sim.max_duration_s, y, eom.EVENTS_ENTRY)
+        if sol.t_events[2].size:
+            raise skip_out_error(model.sc, float(sol.t_events[2][0]))
         got = math.log(y[6] / sol.y[6, -1])
         if sol.t_events[0].size == 0 or abs(got / target - 1.0) < ablation_rtol:
             break

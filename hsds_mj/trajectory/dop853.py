@@ -21,6 +21,7 @@ N_STAGES, N_STAGES_EXTENDED, N_DENSE = 12, 16, 7   # DOP853: stages, with the de
 EPS = np.finfo(float).eps
 N = 7                                              # state size
 MAX_EVENTS = 8                                     # non-terminal occurrences recorded per event
+MAX_SET = 3                                        # event functions in a set at most (eom.n_events)
 
 
 def coefficients():
@@ -142,8 +143,8 @@ def integrate_leg(t_a, t_b, y0, phase, events, p, air, vt, rtol, atol, A, B, C, 
     cap = 256
     ts, hs = np.empty(cap), np.empty(cap)
     ys, fs = np.empty((cap, N)), np.empty((cap, N_DENSE, N))
-    t_events = np.full((2, MAX_EVENTS), np.nan)
-    counts = np.zeros(2, np.int64)
+    t_events = np.full((MAX_SET, MAX_EVENTS), np.nan)
+    counts = np.zeros(MAX_SET, np.int64)
     K = np.empty((N_STAGES_EXTENDED, N))
     y, f, tmp = y0.copy(), np.empty(N), np.empty(N)
     t = t_a
@@ -159,8 +160,8 @@ def integrate_leg(t_a, t_b, y0, phase, events, p, air, vt, rtol, atol, A, B, C, 
     d2 = _rms((tmp - f) / scale) / h0
     h1 = max(1e-6, h0 * 1e-3) if d1 <= 1e-15 and d2 <= 1e-15 else (0.01 / max(d1, d2)) ** (1.0 / 8.0)
     h_abs = min(100.0 * h0, h1, abs(t_b - t_a))
-    g = np.empty(2)
-    g_new = np.empty(2)
+    g = np.empty(MAX_SET)
+    g_new = np.empty(MAX_SET)
     for e in range(n_ev):
         g[e] = event_value(events, e, t, y, phase, p, air, vt)
     ts[0] = t
@@ -237,7 +238,7 @@ def integrate_leg(t_a, t_b, y0, phase, events, p, air, vt, rtol, atol, A, B, C, 
             status = 0
         # events: downward crossings, located on the dense output
         if n_ev > 0:
-            roots = np.full(2, np.inf)
+            roots = np.full(MAX_SET, np.inf)
             for e in range(n_ev):
                 g_new[e] = event_value(events, e, t, y, phase, p, air, vt)
                 if g[e] >= 0.0 and g_new[e] <= 0.0:

@@ -4,9 +4,10 @@ timing of hsds_mj/data/flight, within 2 sigma in 3-DoF and in 6-DoF; its 6-DoF f
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 import pytest
 
+from hsds_mj.calibration.model import effective_sigmas, residuals, simulated
+from hsds_mj.calibration.targets import read_targets
 from hsds_mj.pipeline import fly
 from hsds_mj.scenario import load_scenario, scenario_with
 
@@ -16,15 +17,9 @@ AS_FLOWN = ROOT / "scenarios" / "huygens_as_flown.toml"
 
 
 def normalised_residuals(result) -> np.ndarray:
-    """(simulated - measured) / sigma of each timing point: an altitude at a timer, else a crossing time."""
-    pts = pd.read_csv(TIMING)
-    out = []
-    for _, p in pts.iterrows():
-        if np.isfinite(p["sigma_altitude_m"]):
-            out.append((float(result.altitude_at(p["time_from_t0_s"])) - p["altitude_m"]) / p["sigma_altitude_m"])
-        else:
-            out.append((result.crossing_time(p["altitude_m"]) - p["time_from_t0_s"]) / p["sigma_time_s"])
-    return np.array(out)
+    """(simulated - measured) / sigma of each timing point, by the calibration's own rule."""
+    targets = read_targets(TIMING)
+    return residuals(targets, effective_sigmas(targets, result), simulated(targets, result))
 
 
 @pytest.fixture(scope="module")

@@ -122,7 +122,7 @@ class Flight:
         return self.descent_duration_s
 
 
-def effective_sigmas(targets, flight: Flight) -> np.ndarray:
+def effective_sigmas(targets, flight) -> np.ndarray:
     """Each target's 1-sigma; an altitude at a timer that also has ``sigma_time_s`` adds the time's
     share, |dh/dt| sigma_time (dh/dt from ``flight``, the start one, so the weights stay fixed)."""
     out = np.array([tg.sigma for tg in targets])
@@ -133,8 +133,9 @@ def effective_sigmas(targets, flight: Flight) -> np.ndarray:
     return out
 
 
-def simulated(targets, flight: Flight) -> np.ndarray:
-    """The flight's value of each target, in the target's unit."""
+def simulated(targets, flight) -> np.ndarray:
+    """The flight's value of each target, in the target's unit. ``flight``: a :class:`Flight`, or any
+    flown truth (a FlightResult, 3- or 6-DoF) with the same ``altitude``, ``crossing`` and ``summary``."""
     out = np.empty(len(targets))
     alt = [i for i, tg in enumerate(targets) if tg.kind == "altitude"]
     if alt:

@@ -45,16 +45,21 @@ class FlightResult:
     def event_et(self, name: str) -> float:
         return float(self.events.loc[self.events["event"] == name, "et_s"].iloc[0])
 
-    def altitude_at(self, time_from_t0_s) -> np.ndarray:
+    # --- the flight as a calibration target sees it (hsds_mj.calibration.model.simulated) ------------
+    @property
+    def descent_duration_s(self) -> float:
+        return float(self.summary["descent_duration_s"])
+
+    def altitude(self, time_from_t0_s) -> np.ndarray:
         """Altitude [m] above the local surface at times [s after t0], linear between the truth rows
         (20 Hz near events, 1 Hz elsewhere)."""
         return np.interp(time_from_t0_s, self.truth["time_from_t0_s"].to_numpy(), self.truth["altitude_m"].to_numpy())
 
-    def crossing_time(self, altitude_m: float) -> float:
+    def crossing(self, altitude_m: float) -> float:
         """Seconds after t0 at which the descent first passes down through ``altitude_m`` (linear between
         the truth rows); the impact for 0 m."""
         if altitude_m <= 0.0:
-            return float(self.summary["descent_duration_s"])
+            return self.descent_duration_s
         t, h = self.truth["time_from_t0_s"].to_numpy(), self.truth["altitude_m"].to_numpy()
         i = np.flatnonzero((t[:-1] >= 0.0) & (h[:-1] >= altitude_m) & (h[1:] < altitude_m))
         if not i.size:

@@ -121,6 +121,11 @@ def reconstruct_dataset(directory) -> tuple[pd.DataFrame, dict]:
     solution (impact epoch, adjusted state). Reads no truth."""
     ds = read_dataset(directory)
     check_inputs(ds)
+    return _reconstruct(ds)
+
+
+def _reconstruct(ds) -> tuple[pd.DataFrame, dict]:
+    """:func:`reconstruct_dataset` on a read and checked dataset."""
     sc = _scenario(ds)
     ev = entry.event_epochs(ds)
     env = flight_frames(sc)
@@ -271,7 +276,7 @@ def reconstruct(directory, out, aoa: bool = False, overwrite: bool = False) -> d
     check_out_dir(out, overwrite, "out")
     ds = read_dataset(directory)
     check_inputs(ds, truth=True)
-    traj, info = reconstruct_dataset(directory)
+    traj, info = _reconstruct(ds)
     figures = {}
 
     def fill(root: Path):

@@ -7,6 +7,7 @@ from hsds_mj.environment.atmosphere import (ATMOSPHERE_MODELS, AtmosphereTable, 
                                             load_atmosphere, plot_atmosphere)
 from hsds_mj.environment.atmosphere import gas, hasi2005 as hasi_mod
 from hsds_mj.environment.atmosphere.perturbations import GW_FLOOR_M, GW_TAPER_M
+from hsds_mj.physics.point_gravity import point_mass_gravity_m_s2
 
 PERTURBED = dict(perturbation_sigma=0.02, gravity_wave_amplitude_k=1.0, density_scale=1.2)
 
@@ -123,7 +124,7 @@ def test_hasi_entry_table_hydrostatic_inconsistency_is_the_documented_figure():
     _, entry, _ = hasi_mod.source_profiles()
     z, sel = entry["altitude_m"], (entry["altitude_m"] >= 160e3) & (entry["altitude_m"] <= 1000e3)
     implied = -np.gradient(np.log(entry["pressure_pa"]), z) * R_GAS_J_MOL_K * entry["temperature_k"]
-    ours = load_atmosphere("hasi2005").at(z).molar_mass_kg_mol * gas.gravity(z)
+    ours = load_atmosphere("hasi2005").at(z).molar_mass_kg_mol * point_mass_gravity_m_s2(z)
     ratio = (implied / ours)[sel].mean()
     assert ratio == pytest.approx(hasi_mod.ENTRY_IMPLIED_MG_RATIO, abs=0.002)
     assert ratio > 1.01

@@ -5,13 +5,18 @@ import numpy as np
 import pytest
 
 from flight_fixtures import exponential_atmosphere
-from hsds_mj.constants import GM_TITAN_M3_S2, J2_TITAN, J3_TITAN
+from hsds_mj.constants import GM_TITAN_M3_S2, J2_TITAN, J3_TITAN, R_TITAN_M
 from hsds_mj.environment.gravity import gravity_potential
-from hsds_mj.physics.ablation import ablation_rate_kg_s
+from hsds_mj.physics.ablation import ablation_coefficient_s2_m2, ablation_rate_kg_s
+from hsds_mj.physics.canopy import canopy_added_mass_kg
 from hsds_mj.physics.air import air_at, air_columns, wind_at, wind_columns
 from hsds_mj.physics.entry import drag_lift_areas, entry_coefficients, knudsen_bridge
 from hsds_mj.physics.gravity import gravity_accel_xyz
+from hsds_mj.physics.kinematics import site_specific_force, specific_force
+from hsds_mj.physics.point_gravity import point_mass_gravity_m_s2
+from hsds_mj.physics.soil import BODY_RADIUS, NOSE_RADIUS, cap_height, contact_area, wetted_side_area
 from hsds_mj.physics.tables import grid_interp, uniform_interp
+from hsds_mj.physics.vanes import vane_roll_torque_n_m, vane_torque_factor_m3
 from hsds_mj.vehicle.aero import load_aero_database
 
 RNG = np.random.default_rng(15)
@@ -126,3 +131,82 @@ def test_ablation_law_integrates_to_the_log_mass_ratio_of_an_all_drag_decelerati
         v -= a * dt
     assert math.log(m0 / m) == pytest.approx(sigma * (6000.0 ** 2 - v ** 2) / 2, rel=1e-6)
     assert ablation_rate_kg_s(sigma, 1e4, 5e3) == -sigma * 1e4 * 5e3
+
+
+def test_ablation_calibration_loses_the_mass_asked_for_over_the_drag_work():
+    """The same deceleration, integrated with sigma from the calibration rule, loses exactly lost_kg."""
+    m0, lost, a, v0, v1 = 320.0, 9.7, 100.0, 6000.0, 100.0
+    sigma = ablation_coefficient_s2_m2(m0, lost, 0.5 * (v0 ** 2 - v1 ** 2))    # W of an all-drag slowdown
+    m, v, dt = m0, v0, 1e-3
+    while v > v1 + 1e-9:
+        dm = ablation_rate_kg_s(sigma, m * a, v - 0.5 * a * dt) * dt
+        m += ablation_rate_kg_s(sigma, (m + 0.5 * dm) * a, v - 0.5 * a * dt) * dt
+        v -= a * dt
+    assert m0 - m == pytest.approx(lost, rel=1e-6)
+
+
+# --- gravity at rest, specific force -----------------------------------------------------------
+def test_point_mass_gravity_is_the_facts_surface_value_and_falls_as_inverse_square():
+    assert point_mass_gravity_m_s2(0.0) == pytest.approx(1.354, abs=5e-4)          # FACTS §7: GM/R^2 = 1.354 (D)
+    g = point_mass_gravity_m_s2(np.array([0.0, R_TITAN_M]))
+    assert g[1] == pytest.approx(g[0] / 4.0, rel=1e-15)
+    np.testing.assert_allclose(point_mass_gravity_m_s2(1.0e5), -gravity_accel_xyz(R_TITAN_M + 1.0e5, 0.0, 0.0, 0.0, 0.0)[0],
+                               rtol=1e-14)
+
+
+def test_specific_force_at_rest_on_the_turning_planet_is_gravity_less_the_centrifugal_pull():
+    omega = np.array([0.0, 0.0, 4.56e-6])
+    r = np.array([R_TITAN_M, 0.0, 0.0])
+    g = np.array(gravity_accel_xyz(*r, 0.0, 0.0))
+    f = specific_force(np.zeros(3), np.zeros(3), r, omega, g)          # at rest in the turning frame
+    np.testing.assert_allclose(f, [GM_TITAN_M3_S2 / R_TITAN_M ** 2 - omega[2] ** 2 * R_TITAN_M, 0.0, 0.0], rtol=1e-14)
+    # free fall (a = g, no rotation) reads nothing; a Coriolis term is 2 Omega x v
+    assert np.allclose(specific_force(g, np.zeros(3), r, np.zeros(3), g), 0.0)
+    f = specific_force(np.zeros(3), [0.0, 10.0, 0.0], np.zeros(3), omega, np.zeros(3))
+    np.testing.assert_allclose(f, [-2.0 * omega[2] * 10.0, 0.0, 0.0], rtol=1e-14)
+
+
+def test_site_specific_force_adds_the_centripetal_and_tangential_terms_of_a_rigid_body():
+    s = np.array([0.0, 0.5, 0.0])
+    w = np.array([2.0, 0.0, 0.0])                                      # spin about x: centripetal -w^2 s
+    np.testing.assert_allclose(site_specific_force(np.zeros(3), np.zeros(3), w, s), [0.0, -2.0, 0.0], rtol=1e-15)
+    alpha = np.array([3.0, 0.0, 0.0])                                  # tangential alpha x s
+    np.testing.assert_allclose(site_specific_force([1.0, 0.0, 0.0], alpha, np.zeros(3), s), [1.0, 0.0, 1.5])
+    rows = site_specific_force(np.zeros((4, 3)), np.zeros((4, 3)), np.tile(w, (4, 1)), s)
+    np.testing.assert_allclose(rows, np.tile([0.0, -2.0, 0.0], (4, 1)), rtol=1e-15)
+
+
+# --- canopy added mass, spin vanes, wetted side --------------------------------------------------
+def test_canopy_added_mass_is_the_air_of_a_hemisphere_growing_with_the_inflated_area():
+    rho, d = 0.5, 8.3
+    hemisphere = 2.0 / 3.0 * math.pi * (0.5 * d) ** 3
+    assert canopy_added_mass_kg(1.0, rho, d, 1.0) == pytest.approx(rho * hemisphere, rel=1e-14)
+    assert canopy_added_mass_kg(1.0, rho, d, 0.25) == pytest.approx(rho * hemisphere / 8.0, rel=1e-14)
+    assert canopy_added_mass_kg(1.0, rho, d, 1.4) == canopy_added_mass_kg(1.0, rho, d, 1.0)   # overshoot: no air
+    assert canopy_added_mass_kg(1.0, rho, d, -0.1) == 0.0
+    aero = load_aero_database()
+    assert aero.canopy_added_mass_kg(rho, d) == canopy_added_mass_kg(aero.added_mass_coefficient, rho, d, 1.0)
+
+
+def test_vane_torque_drives_the_spin_to_cant_times_airspeed_over_radius_and_damps_it():
+    k = vane_torque_factor_m3(36, 0.012, 0.84, 0.62)
+    assert k == pytest.approx(36 * 0.012 * 0.84 * 0.62, rel=1e-15)
+    q, cant, r, v = 150.0, math.radians(2.5), 0.62, 60.0
+    p_eq = cant * v / r
+    assert vane_roll_torque_n_m(q, k, cant, p_eq, r, v) == pytest.approx(0.0, abs=1e-12)
+    assert vane_roll_torque_n_m(q, k, cant, 0.0, r, v) == pytest.approx(q * k * cant, rel=1e-15)
+    assert vane_roll_torque_n_m(q, k, cant, 2 * p_eq, r, v) == pytest.approx(-q * k * cant, rel=1e-12)
+    assert vane_roll_torque_n_m(q, k, cant, 1.0, r, 0.0) == 0.0
+
+
+def test_wetted_side_area_is_four_thirds_a_x_on_the_cap_then_the_cylinder():
+    p = np.zeros(15)
+    p[NOSE_RADIUS], p[BODY_RADIUS] = 1.75, 0.65
+    h = cap_height(p)
+    assert h == pytest.approx(1.75 - math.sqrt(1.75 ** 2 - 0.65 ** 2), rel=1e-15)
+    x = 0.5 * h
+    a = math.sqrt(contact_area(x, p) / math.pi)
+    assert a == pytest.approx(math.sqrt(2 * 1.75 * x - x * x), rel=1e-14)
+    assert wetted_side_area(x, p) == pytest.approx(4.0 / 3.0 * a * x, rel=1e-14)
+    assert wetted_side_area(h + 0.1, p) == pytest.approx(4.0 / 3.0 * 0.65 * h + 2 * 0.65 * 0.1, rel=1e-12)
+    assert wetted_side_area(0.0, p) == 0.0

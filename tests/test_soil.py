@@ -6,7 +6,7 @@ import pytest
 from hsds_mj.errors import InputError
 from hsds_mj.surface import (PRESET_NAMES, SoilParams, load_preset_ranges, load_surface_presets,
                              reference_conditions, resolve_surface, simulate_impact, soil_force, soil_state)
-from hsds_mj.surface import soil
+from hsds_mj.physics import soil
 from hsds_mj.surface.presets import PRESETS_FILE, load_preset_calibration
 from hsds_mj.surface.tune import fit_to_ranges
 

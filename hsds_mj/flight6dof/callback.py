@@ -25,9 +25,10 @@ from ..physics.canopy import canopy_drag_area_m2, inflation_fraction, wake_facto
 from ..physics.entry import drag_lift_areas, entry_coefficients
 from ..physics.gravity import gravity_accel_xyz
 from ..physics.tables import grid_interp
-from ..surface.soil import BODY_RADIUS, DENSITY, DRAG_COEFFICIENT, KIND, NOSE_RADIUS, contact_area, soil_force, \
-    soil_state, tip_force
-from ..surface.soil import N_PARAMS as N_SOIL
+from ..physics.vanes import vane_roll_torque_n_m
+from ..physics.soil import DENSITY, DRAG_COEFFICIENT, KIND, NOSE_RADIUS, soil_force, soil_state, tip_force, \
+    wetted_side_area
+from ..physics.soil import N_PARAMS as N_SOIL
 
 # --- mjData / mjModel byte offsets of MuJoCo 4.0.1 (pinned in pyproject; checked by check_offsets) -----
 D_TIME = 160648
@@ -246,8 +247,8 @@ def passive(tb, time, qpos, qvel, qfrc, ud):
                     fore_cda = tb[H_DM_CDA]
                     kd = -qdyn * tb[H_DM_CDA] / vel if vel > 0.0 else 0.0
                     fb0, fb1, fb2 = kd * vb0, kd * vb1, kd * vb2
-                    if tb[H_VANE_ON] != 0.0 and vel > 0.0:
-                        tv = qdyn * tb[H_VANE_K] * (tb[H_VANE_CANT] - wl0 * tb[H_VANE_RADIUS] / vel)
+                    if tb[H_VANE_ON] != 0.0:
+                        tv = vane_roll_torque_n_m(qdyn, tb[H_VANE_K], tb[H_VANE_CANT], wl0, tb[H_VANE_RADIUS], vel)
                         mb0 = tv
                 f0 += r[0] * fb0 + r[1] * fb1 + r[2] * fb2
                 f1 += r[3] * fb0 + r[4] * fb1 + r[5] * fb2
@@ -296,7 +297,7 @@ def _surface(tb, qpos, qvel, qfrc, ud):
     """The surface law on the DM (body 0): the foredome sphere's lowest point, penetration x below the
     plane, its downward speed; state update (idempotent at a given state, so repeated forward calls are
     harmless), then F n at that point (a moment too when tilted). Liquid: also a lateral drag on the
-    wetted side, 1/2 rho C_d A_side |v_h| v_h with A_side = 4/3 a x on the cap (E). The penetrometer
+    wetted side, 1/2 rho C_d A_side |v_h| v_h (physics/soil.py wetted_side_area). The penetrometer
     tip's force is diagnosed, not applied."""
     sp = tb[H_SOIL:H_SOIL + N_SOIL]
     r = np.empty(9)
@@ -322,10 +323,7 @@ def _surface(tb, qpos, qvel, qfrc, ud):
     if sp[KIND] > 0.5 and x > 0.0:
         h0, h1, h2 = vq0 + vd * n0, vq1 + vd * n1, vq2 + vd * n2
         vh = math.sqrt(h0 * h0 + h1 * h1 + h2 * h2)
-        r_nose, r_body = sp[NOSE_RADIUS], sp[BODY_RADIUS]
-        cap = r_nose - math.sqrt(r_nose * r_nose - r_body * r_body)
-        side = 4.0 / 3.0 * math.sqrt(contact_area(x, sp) / math.pi) * min(x, cap) + 2.0 * r_body * max(x - cap, 0.0)
-        k = -0.5 * sp[DENSITY] * sp[DRAG_COEFFICIENT] * side * vh
+        k = -0.5 * sp[DENSITY] * sp[DRAG_COEFFICIENT] * wetted_side_area(x, sp) * vh
         f0, f1, f2 = f0 + k * h0, f1 + k * h1, f2 + k * h2
     # world torque a x F, to DM axes
     m0, m1, m2 = a1 * f2 - a2 * f1, a2 * f0 - a0 * f2, a0 * f1 - a1 * f0

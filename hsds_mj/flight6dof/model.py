@@ -18,6 +18,7 @@ import numpy as np
 from ..constants import R_TITAN_M
 from ..environment.gravity import gravity_accel_xyz
 from ..physics.air import air_columns, wind_columns
+from ..physics.vanes import vane_torque_factor_m3
 from ..scenario.schema import Scenario
 from ..surface import resolve_surface
 from ..surface.soil import PENETROMETER_TIP_AREA_M2, SoilParams
@@ -267,7 +268,7 @@ class FlightModel:
         t[cb.H_ENTRY_REF:cb.H_ENTRY_REF + 3] = self.entry_cm_dm()
         vt = vc.DescentVehicle(v, sc.events, aero).table   # per-phase constants, as the 3-DoF flies them
         t[cb.H_DM_CDA] = vt[vc.V_DM_CDA]
-        t[cb.H_VANE_K] = p.vane_count * p.vane_area_m2 * p.vane_cl_alpha_per_rad * p.vane_radius_m
+        t[cb.H_VANE_K] = vane_torque_factor_m3(p.vane_count, p.vane_area_m2, p.vane_cl_alpha_per_rad, p.vane_radius_m)
         t[cb.H_VANE_CANT], t[cb.H_VANE_RADIUS] = math.radians(p.vane_cant_deg), p.vane_radius_m
         t[cb.H_NTENDON:cb.H_NTENDON + 2] = len(LINES), self._tendon_off
         t[cb.H_BODY_OFF] = self._body_off

@@ -22,6 +22,9 @@ Drag area of a canopy of steady free-stream drag coefficient ``cd0`` on its nomi
 * ``cos^2(theta_osc)``: the mean loss of a canopy swinging or gliding at an RMS angle ``theta_osc`` to
   the flow (tangential force lost with the axial component; E, stable DGB canopies swing by < 10 deg,
   Knacke ch. 5 [R]).
+* Added mass: the air a canopy carries along, ``k rho (pi/12) D0^3 f^1.5`` (the air in a hemisphere of
+  the nominal diameter times the aero database's ``added_mass_coefficient`` k, E: order-one values are
+  typical of inflated canopies; the enclosed volume grows as the inflated area ``f`` to the 3/2).
 * Not modelled: Reynolds-number dependence (no significant one is reported for DGB canopies over the
   1e5-1e7 of this descent) and breathing (no public amplitude for Huygens' canopies).
 """
@@ -62,3 +65,11 @@ def canopy_drag_area_m2(cd0, area_m2, inflation, mach_factor, wake, oscillation_
     """CdA [m^2] of a canopy (module docstring): every factor as computed by its kernel."""
     c = math.cos(oscillation_rad)
     return cd0 * area_m2 * inflation * mach_factor * wake * c * c
+
+
+@numba.njit(cache=True)
+def canopy_added_mass_kg(coefficient, density_kg_m3, diameter_m, inflation):
+    """Added (air) mass [kg] of a canopy of nominal diameter ``diameter_m`` at the inflated-area fraction
+    ``inflation`` (clipped to [0, 1]: the opening overshoot adds drag, not enclosed air)."""
+    f = min(max(inflation, 0.0), 1.0)
+    return coefficient * density_kg_m3 * math.pi / 12.0 * diameter_m ** 3 * f ** 1.5

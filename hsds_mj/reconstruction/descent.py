@@ -15,6 +15,7 @@ from scipy.special import log_ndtr
 
 from ..constants import M_AR_KG_MOL, M_CH4_KG_MOL, M_N2_KG_MOL, R_GAS_J_MOL_K
 from ..environment.atmosphere import gas
+from ..physics.point_gravity import point_mass_gravity_m_s2
 
 HPA = 100.0
 #: Pressure bin [s]: PPI samples are averaged over bins this long, anchored at the impact epoch (E: a
@@ -136,7 +137,7 @@ def hydrostatic_altitude(et_s, ln_p, temp_k, x_ch4, x_ar, ln_p_surface, t_impact
     h_fac = gas.compressibility(tk, p, xc, xa) * R_GAS_J_MOL_K * tk / mean_molar_mass(xc, xa)
     z = np.zeros(len(t))
     for _ in range(3):
-        hgt = h_fac / gas.gravity(z + terrain_m)
+        hgt = h_fac / point_mass_gravity_m_s2(z + terrain_m)
         dz = 0.5 * (hgt[1:] + hgt[:-1]) * np.diff(lp)
         z = np.concatenate([np.cumsum(dz[::-1])[::-1], [0.0]])
     return z[:-1], hgt[:-1]

@@ -17,6 +17,8 @@ import pandas as pd
 
 from ..constants import G0_M_S2, R_GAS_J_MOL_K, R_TITAN_M
 from ..environment.atmosphere import gas
+from ..physics.ablation import ablation_coefficient_s2_m2
+from ..physics.point_gravity import point_mass_gravity_m_s2
 from ..environment.frames import bodyfixed_to_latlonalt
 from ..environment.gravity import gravity_accel_xyz
 from ..scenario.schema import Scenario
@@ -159,15 +161,16 @@ def nominal_entry_state(scenario: Scenario, env: FlightEnvironment):
 
 
 def ablating_mass(arc: EntryArc, scenario: Scenario, et_s0: float) -> np.ndarray:
-    """Mass [kg] along the arc: dm/dt = -sigma m a v_rel (the 3-DoF's ablation law, D = m a), sigma set
-    so that the loss by s0 is the scenario's ablation mass (S1: 9.7 kg); constant after s0."""
+    """Mass [kg] along the arc: the ablation law and its calibration (physics/ablation.py) with the drag
+    work per unit mass W = the integral of a v_rel (D = m a) measured on the arc: the loss by s0 is the
+    scenario's ablation mass (S1: 9.7 kg); constant after s0."""
     veh = scenario.vehicle
     f = arc.frame()
     t, a, v = arc.et_s, arc.accel_m_s2, f["airspeed_m_s"].to_numpy()
     integrand = np.clip(a, 0.0, None) * v
     cum = np.concatenate([[0.0], np.cumsum(0.5 * (integrand[1:] + integrand[:-1]) * np.diff(t))])
     total = float(np.interp(et_s0, t, cum))
-    sigma = math.log(veh.mass_entry_kg / (veh.mass_entry_kg - veh.ablation_mass_kg)) / total if total > 0 else 0.0
+    sigma = ablation_coefficient_s2_m2(veh.mass_entry_kg, veh.ablation_mass_kg, total) if total > 0 else 0.0
     return veh.mass_entry_kg * np.exp(-sigma * np.minimum(cum, total))
 
 
@@ -186,7 +189,7 @@ def entry_atmosphere(arc: EntryArc, scenario: Scenario, events: dict, molar_mass
     g = f.assign(mass=m).groupby(bins).mean()
     aero, area = arc.env.aero, arc.env.aero.entry_area_m2
     z, v, acc = g["altitude_m"].to_numpy(), g["airspeed_m_s"].to_numpy(), g["accel_m_s2"].to_numpy()
-    grav = gas.gravity(z + arc.env.terrain_height_m)
+    grav = point_mass_gravity_m_s2(z + arc.env.terrain_height_m)
     temp = np.full(len(z), T_TOP_GUESS_K)
     p = None
     for _ in range(iterations):

@@ -23,6 +23,7 @@ from scipy.linalg import solve_banded
 
 from ..constants import R_GAS_J_MOL_K, R_TITAN_M
 from ..environment.atmosphere import gas
+from ..physics.point_gravity import point_mass_gravity_m_s2
 from .descent import mean_molar_mass
 
 #: Deceleration model error near a canopy event [m/s²] over EVENT_WINDOW_S (E: a 1 Hz accelerometer
@@ -97,7 +98,7 @@ def fuse_descent(grid, accel, sigma_accel, event_mask, config, temp_k, x_ch4, x_
 
     def scale_height(z, q):
         p = np.exp(q)
-        return gas.compressibility(temp_k, p, x_ch4, x_ar) * R_GAS_J_MOL_K * temp_k / (mm * gas.gravity(z + terrain_m))
+        return gas.compressibility(temp_k, p, x_ch4, x_ar) * R_GAS_J_MOL_K * temp_k / (mm * point_mass_gravity_m_s2(z + terrain_m))
 
     def rho_of(q):
         p = np.exp(q)
@@ -127,7 +128,7 @@ def fuse_descent(grid, accel, sigma_accel, event_mask, config, temp_k, x_ch4, x_
         speed = np.sqrt(w ** 2 + h2)
         b = np.exp(lnb)[config]
         drag = 0.5 * b * rho * speed ** 2
-        g = gas.gravity(z + terrain_m)
+        g = point_mass_gravity_m_s2(z + terrain_m)
         blocks = []
         # hydrostatic link
         hb = 0.5 * (hsc[1:] + hsc[:-1])

@@ -9,8 +9,9 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from hsds_mj.constants import G0_M_S2, GM_TITAN_M3_S2, R_GAS_J_MOL_K, R_TITAN_M
+from hsds_mj.constants import G0_M_S2, R_GAS_J_MOL_K
 from hsds_mj.errors import InputError
+from hsds_mj.physics.point_gravity import point_mass_gravity_m_s2
 from hsds_mj.sensing.sun import solar_zenith_angle_rad
 
 #: quantity -> dimension (spec units must match it).
@@ -100,7 +101,7 @@ class TruthAtSensor:
             if impact is not None:
                 # a modelled pulse is the surface force over the mass (a specific force, gravity's
                 # support included): keep only its excess over the resting reading, g
-                g = GM_TITAN_M3_S2 / (R_TITAN_M + float(self.truth["terrain_height_m"].iloc[-1])) ** 2
+                g = point_mass_gravity_m_s2(float(self.truth["terrain_height_m"].iloc[-1]))
                 self._pulse = (impact["time_from_impact_s"].to_numpy(float),
                                impact["decel_m_s2"].to_numpy(float) - g)
             else:
@@ -197,7 +198,7 @@ class TruthAtSensor:
         after = self._after_impact(t)
         if not after.any():
             return aero
-        g = GM_TITAN_M3_S2 / (R_TITAN_M + self.column("terrain_height_m", t)) ** 2
+        g = point_mass_gravity_m_s2(self.column("terrain_height_m", t))
         tp, decel = self._pulse
         pulse = np.interp(t - self.t_impact, tp, decel, left=0.0, right=0.0)
         return np.where(after, g + pulse, aero)

@@ -1,10 +1,11 @@
 """Impact of the descent module on Titan's surface: the penetration law, presets and tuning.
 
-See docs/surface.md. ``soil_force`` is a numba-compiled scalar function for the MuJoCo callback.
+See docs/surface.md. ``soil_force`` (hsds_mj.physics.soil) is the compiled scalar law the MuJoCo callback calls too.
 """
 from hsds_mj.surface.presets import (DEFAULT_PRESET, PRESET_NAMES, load_preset_ranges, load_surface_presets,
                                      reference_conditions, resolve_surface)
-from hsds_mj.surface.soil import ImpactResult, SoilParams, simulate_impact, soil_force, soil_state
+from hsds_mj.physics.soil import soil_force, soil_state
+from hsds_mj.surface.soil import ImpactResult, SoilParams, simulate_impact
 from hsds_mj.surface.tune import TuneResult, fit_to_ranges, plot_fit, tune_impact, write_params_toml
 
 __all__ = ["SoilParams", "ImpactResult", "soil_force", "soil_state", "simulate_impact", "load_surface_presets",

@@ -23,6 +23,7 @@ from scipy.optimize import minimize_scalar
 from ..constants import R_TITAN_M
 from ..environment.frames import bodyfixed_to_latlonalt
 from ..errors import SimulationError
+from ..physics.ablation import ablation_coefficient_s2_m2
 from ..physics.air import air_columns, wind_columns
 from ..scenario.schema import Scenario
 from ..vehicle.configuration import DescentVehicle
@@ -139,19 +140,19 @@ def entry_model(scenario: Scenario, env: FlightEnvironment, aero: bool = True, g
     model = ThreeDof(scenario, env, aero, gravity)
     r0, v0 = entry_state_q(scenario, env)
     y = np.concatenate([r0, v0, [scenario.vehicle.mass_entry_kg]])
-    # Ablation: dm/dt = -sigma D v (physics/ablation.py). First guess: sigma such that an all-drag
-    # deceleration from the interface airspeed to rest loses ablation_mass_kg (S1: 9.7 kg); fly_entry then
-    # refits it to the entry actually flown (the drag also absorbs the potential energy).
-    m0 = scenario.vehicle.mass_entry_kg
-    model.sigma_abl = 2.0 * math.log(m0 / (m0 - scenario.vehicle.ablation_mass_kg)) / \
-        model.aero_state(0.0, y, 0)["vrel"] ** 2
+    # Ablation (physics/ablation.py). First guess: the drag work of an all-drag stop from the interface
+    # airspeed, v0^2/2; fly_entry then refits it to the entry actually flown (the drag also absorbs the
+    # potential energy).
+    model.sigma_abl = ablation_coefficient_s2_m2(scenario.vehicle.mass_entry_kg, scenario.vehicle.ablation_mass_kg,
+                                                 0.5 * model.aero_state(0.0, y, 0)["vrel"] ** 2)
     return model, y
 
 
 def fly_entry(model: ThreeDof, y, ablation_rtol: float = 1e-4):
     """Integrate the entry configuration from the interface to s0; returns (leg, event times).
-    The ablation coefficient is refitted (secant on log mass ratio, a few flights) until the mass lost
-    by s0 equals the scenario's ablation_mass_kg within ``ablation_rtol``."""
+    The ablation coefficient is refitted to the drag work W that the flown entry did by s0 (ln(m0/m) =
+    sigma W, physics/ablation.py; a few flights) until the mass lost by s0 equals the scenario's
+    ablation_mass_kg within ``ablation_rtol``."""
     ev, sim, veh = model.sc.events, model.sc.simulation, model.sc.vehicle
     target = math.log(veh.mass_entry_kg / (veh.mass_entry_kg - veh.ablation_mass_kg))
     model.p[eom.P_SKIP_CEILING] = model.altitude(y) + SKIP_OUT_MARGIN_M
@@ -162,7 +163,7 @@ def fly_entry(model: ThreeDof, y, ablation_rtol: float = 1e-4):
         got = math.log(y[6] / sol.y[6, -1])
         if sol.t_events[0].size == 0 or abs(got / target - 1.0) < ablation_rtol:
             break
-        model.sigma_abl *= target / got
+        model.sigma_abl = ablation_coefficient_s2_m2(veh.mass_entry_kg, veh.ablation_mass_kg, got / model.sigma_abl)
     if sol.t_events[0].size == 0:
         raise SimulationError(sol.t[-1], "entry", "no s0: the deceleration never fell below "
                               f"{ev.s0_decel_threshold_m_s2} m/s² after its peak before the surface")

@@ -9,13 +9,13 @@ MuJoCo numeric table carry a copy); its methods call those kernels.
 """
 from __future__ import annotations
 
-import math
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from ..physics.canopy import canopy_added_mass_kg
 from ..physics.entry import entry_coefficients, knudsen_bridge
 from ..physics.tables import grid_interp
 
@@ -76,9 +76,9 @@ class AeroDatabase:
     def canopy_mach_factor_at(self, mach: float) -> float:
         return grid_interp(self.table, self.canopy_mach_offset, len(self.canopy_mach_grid), mach, 1)
 
-    def canopy_added_mass_kg(self, density_kg_m3: float, diameter_m: float) -> float:
-        """Added mass of an inflated canopy of nominal diameter ``diameter_m``."""
-        return self.added_mass_coefficient * density_kg_m3 * math.pi / 12.0 * diameter_m ** 3
+    def canopy_added_mass_kg(self, density_kg_m3: float, diameter_m: float, inflation: float = 1.0) -> float:
+        """Added mass [kg] of a canopy of nominal diameter ``diameter_m`` (physics/canopy.py)."""
+        return canopy_added_mass_kg(self.added_mass_coefficient, density_kg_m3, diameter_m, inflation)
 
 
 def load_aero_database(name: str = "huygens_aedb") -> AeroDatabase:

@@ -23,8 +23,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from hsds_mj.constants import (GM_TITAN_M3_S2, M_AR_KG_MOL, M_CH4_KG_MOL, M_N2_KG_MOL, R_GAS_J_MOL_K,
-                               R_TITAN_M)
+from hsds_mj.constants import M_AR_KG_MOL, M_CH4_KG_MOL, M_N2_KG_MOL, R_GAS_J_MOL_K
+from hsds_mj.physics.point_gravity import point_mass_gravity_m_s2
 
 from .base import AtmosphereTable
 
@@ -146,17 +146,12 @@ def mean_free_path(temperature_k, pressure_pa, x_ch4=0.0, x_ar=0.0):
             * np.sqrt(np.pi * R_GAS_J_MOL_K * t / (2.0 * molar_mass(x_ch4, x_ar))))
 
 
-def gravity(altitude_m):
-    """Radial gravity [m/s^2] of a point mass, GM / (R + z)^2 (ENV §1)."""
-    return GM_TITAN_M3_S2 / (R_TITAN_M + np.asarray(altitude_m, float)) ** 2
-
-
 def hydrostatic_pressure(altitude_m, temperature_k, x_ch4, x_ar, surface_pressure_pa):
     """Pressure [Pa] on the grid ``altitude_m`` (starting at the surface value) from
     d ln P / dz = -M g / (Z R T), trapezoidal in z, iterated until Z(T, P) is consistent."""
     z, t = np.asarray(altitude_m, float), np.asarray(temperature_k, float)
     b, _, _ = second_virial(t, x_ch4, x_ar)
-    k = molar_mass(x_ch4, x_ar) * gravity(z) / (R_GAS_J_MOL_K * t)
+    k = molar_mass(x_ch4, x_ar) * point_mass_gravity_m_s2(z) / (R_GAS_J_MOL_K * t)
     p = surface_pressure_pa * np.exp(-np.concatenate(([0.0], np.cumsum(0.5 * (k[1:] + k[:-1]) * np.diff(z)))))
     for _ in range(50):
         f = k / (1.0 + b * p / (R_GAS_J_MOL_K * t))

@@ -8,8 +8,6 @@ them too. Forces on the probe are positive up; penetrations positive down.
 """
 from __future__ import annotations
 
-import math
-
 import numba
 import numpy as np
 

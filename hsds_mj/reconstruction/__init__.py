@@ -11,7 +11,7 @@ import numpy as np
 import pandas as pd
 from scipy.interpolate import make_smoothing_spline
 
-from ..constants import R_GAS_J_MOL_K, R_TITAN_M
+from ..constants import R_TITAN_M
 from ..environment.atmosphere import gas
 from ..errors import InputError
 from ..io.dataset import read_dataset
@@ -232,7 +232,7 @@ def _reconstruct(ds) -> tuple[pd.DataFrame, dict]:
     lat, lon, _, _ = merge.drift(grid, lat0, lon0, u0, v0, u_wind, w, drag, z, env.terrain_height_m, env.omega_rad_s)
     # atmosphere along the trajectory
     ent = fa[fa["et_s"] < grid[0]]
-    mean_m = float(descent.mean_molar_mass(xch4_fn(tb[0]), xar_fn(tb[0])))   # held above the GCMS (E)
+    mean_m = float(gas.molar_mass(xch4_fn(tb[0]), xar_fn(tb[0])))   # held above the GCMS (E)
     ent_atm = entry.entry_atmosphere(arc, sc, ev, mean_m, float(xch4_fn(tb[0])),
                                      np.interp(arc.et_s, acc["et_s"], acc["sigma_m_s2"]))
     traj = pd.DataFrame({
@@ -254,8 +254,8 @@ def _reconstruct(ds) -> tuple[pd.DataFrame, dict]:
     temp[in_desc] = temp_fn(t[in_desc])
     xc = np.where(in_desc, xch4_fn(t), xch4_fn(tb[0]))
     xa = np.where(in_desc, xar_fn(t), xar_fn(tb[0]))
-    mm = descent.mean_molar_mass(xc, xa)
-    rho = p * mm / (gas.compressibility(temp, p, xc, xa) * R_GAS_J_MOL_K * temp)
+    mm = gas.molar_mass(xc, xa)
+    rho = gas.density(temp, p, xc, xa)
     rho[in_entry] = np.exp(np.interp(t[in_entry], ent_atm["et_s"], np.log(ent_atm["density_kg_m3"])))
     traj["pressure_pa"], traj["temperature_k"], traj["density_kg_m3"], traj["molar_mass_kg_mol"] = p, temp, rho, mm
     info = {"impact_et_s": t_imp, "handover_et_s": float(grid[0]), "initial_state_adjustment": (x_adj - x_nom).tolist(),

@@ -13,7 +13,6 @@ import pandas as pd
 from scipy.interpolate import make_smoothing_spline
 from scipy.special import log_ndtr
 
-from ..constants import M_AR_KG_MOL, M_CH4_KG_MOL, M_N2_KG_MOL, R_GAS_J_MOL_K
 from ..environment.atmosphere import gas
 from ..physics.point_gravity import point_mass_gravity_m_s2
 
@@ -121,11 +120,6 @@ def composition(data: dict):
     return (lambda tt: np.interp(tt, t, out[0])), (lambda tt: np.interp(tt, t, out[1]))
 
 
-def mean_molar_mass(x_ch4, x_ar):
-    """Mean molar mass [kg/mol] of N2 + CH4 + Ar (constants: CIAAW)."""
-    return (1.0 - x_ch4 - x_ar) * M_N2_KG_MOL + x_ch4 * M_CH4_KG_MOL + x_ar * M_AR_KG_MOL
-
-
 def hydrostatic_altitude(et_s, ln_p, temp_k, x_ch4, x_ar, ln_p_surface, t_impact, terrain_m=0.0):
     """Altitude above the surface [m] at the epochs ``et_s`` (ascending, all before the impact) from
     z(impact) = 0 and dz = Z R T / (M g) d ln p (trapezoid), g at the iterated altitude."""
@@ -134,10 +128,9 @@ def hydrostatic_altitude(et_s, ln_p, temp_k, x_ch4, x_ar, ln_p_surface, t_impact
     tk = np.append(temp_k, temp_k[-1])
     xc, xa = np.append(x_ch4, x_ch4[-1]), np.append(x_ar, x_ar[-1])
     p = np.exp(lp)
-    h_fac = gas.compressibility(tk, p, xc, xa) * R_GAS_J_MOL_K * tk / mean_molar_mass(xc, xa)
     z = np.zeros(len(t))
     for _ in range(3):
-        hgt = h_fac / point_mass_gravity_m_s2(z + terrain_m)
+        hgt = gas.scale_height_m(tk, p, xc, xa, point_mass_gravity_m_s2(z + terrain_m))
         dz = 0.5 * (hgt[1:] + hgt[:-1]) * np.diff(lp)
         z = np.concatenate([np.cumsum(dz[::-1])[::-1], [0.0]])
     return z[:-1], hgt[:-1]

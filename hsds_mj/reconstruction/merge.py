@@ -21,10 +21,9 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.linalg import solve_banded
 
-from ..constants import R_GAS_J_MOL_K, R_TITAN_M
+from ..constants import R_TITAN_M
 from ..environment.atmosphere import gas
 from ..physics.point_gravity import point_mass_gravity_m_s2
-from .descent import mean_molar_mass
 
 #: Deceleration model error near a canopy event [m/s²] over EVENT_WINDOW_S (E: a 1 Hz accelerometer
 #: under-samples a 3 s inflation, whose peak is ~1 g).
@@ -94,15 +93,12 @@ def fuse_descent(grid, accel, sigma_accel, event_mask, config, temp_k, x_ch4, x_
     q = np.asarray(lnp_init, float).copy()
     has_a = np.isfinite(accel) & ~event_mask
     a_fill = np.interp(grid, grid[np.isfinite(accel)], accel[np.isfinite(accel)])
-    mm = mean_molar_mass(x_ch4, x_ar)
 
     def scale_height(z, q):
-        p = np.exp(q)
-        return gas.compressibility(temp_k, p, x_ch4, x_ar) * R_GAS_J_MOL_K * temp_k / (mm * point_mass_gravity_m_s2(z + terrain_m))
+        return gas.scale_height_m(temp_k, np.exp(q), x_ch4, x_ar, point_mass_gravity_m_s2(z + terrain_m))
 
     def rho_of(q):
-        p = np.exp(q)
-        return p * mm / (gas.compressibility(temp_k, p, x_ch4, x_ar) * R_GAS_J_MOL_K * temp_k)
+        return gas.density(temp_k, np.exp(q), x_ch4, x_ar)
 
     z = _integrate_up(q, scale_height(np.zeros(n), q))
     for _ in range(2):

@@ -179,6 +179,14 @@ def fly_entry(model: ThreeDof, y, ablation_rtol: float = 1e-4):
     return sol, times
 
 
+def entry_ablation_coefficient(scenario: Scenario, env: FlightEnvironment) -> float:
+    """The ablation coefficient [s²/m²] calibrated on this model's entry (fly_entry; physics/ablation.py):
+    the upstream solution's value, which the 6-DoF engine flies with."""
+    model, y = entry_model(scenario, env)
+    fly_entry(model, y)
+    return model.sigma_abl
+
+
 def integrate(scenario: Scenario, env: FlightEnvironment):
     """Fly the scenario from the interface to impact. Returns (model, legs, event times in s after the
     interface)."""

@@ -112,6 +112,12 @@ def density(temperature_k, pressure_pa, x_ch4=0.0, x_ar=0.0):
     return np.asarray(pressure_pa, float) * molar_mass(x_ch4, x_ar) / (z * R_GAS_J_MOL_K * temperature_k)
 
 
+def scale_height_m(temperature_k, pressure_pa, x_ch4, x_ar, gravity_m_s2):
+    """Pressure scale height [m] = Z R T / (M g): dz = -H d ln P in hydrostatic balance."""
+    t = np.asarray(temperature_k, float)
+    return compressibility(t, pressure_pa, x_ch4, x_ar) * R_GAS_J_MOL_K * t / (molar_mass(x_ch4, x_ar) * gravity_m_s2)
+
+
 def heat_capacity_ratio(temperature_k, pressure_pa, x_ch4=0.0, x_ar=0.0):
     """gamma = cp / cv of the real gas (module docstring)."""
     t, p = np.asarray(temperature_k, float), np.asarray(pressure_pa, float)

@@ -9,7 +9,8 @@ from hsds_mj.constants import GM_TITAN_M3_S2, J2_TITAN, J3_TITAN, R_TITAN_M
 from hsds_mj.environment.gravity import gravity_potential
 from hsds_mj.physics.ablation import ablation_coefficient_s2_m2, ablation_rate_kg_s
 from hsds_mj.physics.canopy import canopy_added_mass_kg
-from hsds_mj.physics.air import air_at, air_columns, wind_at, wind_columns
+from hsds_mj.environment.frames import bodyfixed_to_latlonalt, enu_matrix
+from hsds_mj.physics.air import air_at, air_columns, wind_at, wind_columns, wind_xyz
 from hsds_mj.physics.entry import drag_lift_areas, entry_coefficients, knudsen_bridge
 from hsds_mj.physics.gravity import gravity_accel_xyz
 from hsds_mj.physics.kinematics import site_specific_force, specific_force
@@ -117,6 +118,14 @@ def test_drag_and_lift_areas_rotate_the_body_axis_coefficients():
     cd, cl = drag_lift_areas(1.5, 0.2, math.radians(12.0), 2.0)
     assert math.hypot(cd, cl) == pytest.approx(2.0 * math.hypot(1.5, 0.2), rel=1e-14)
     assert math.atan2(cl, cd) == pytest.approx(math.atan2(0.2, 1.5) - math.radians(12.0), rel=1e-13)
+
+
+def test_wind_turns_from_local_east_north_up_into_body_fixed_axes():
+    assert wind_xyz(R_TITAN_M, 0.0, 0.0, 1.0, 2.0, 3.0) == pytest.approx((3.0, 1.0, 2.0), abs=1e-15)
+    for r in RNG.normal(size=(4, 3)) * 3e6:
+        lat, lon, _ = bodyfixed_to_latlonalt(r)
+        enu = np.array([0.3, -7.0, 0.05])
+        np.testing.assert_allclose(wind_xyz(*r, *enu), enu @ enu_matrix(lat, lon), atol=1e-13)
 
 
 # --- ablation --------------------------------------------------------------------------------

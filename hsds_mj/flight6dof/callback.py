@@ -20,7 +20,7 @@ from numba import types
 from numba.extending import intrinsic
 
 from ..constants import J2_TITAN, J3_TITAN, R_TITAN_M
-from ..physics.air import air_at, wind_at
+from ..physics.air import air_at, wind_at, wind_xyz
 from ..physics.canopy import canopy_drag_area_m2, inflation_fraction, wake_factor
 from ..physics.entry import drag_lift_areas, entry_coefficients
 from ..physics.gravity import gravity_accel_xyz
@@ -197,13 +197,7 @@ def passive(tb, time, qpos, qvel, qfrc, ud):
         if tb[b + B_AERO_ON] != 0.0:
             rho, a_snd, lam = air_at(tb, aoff, an, az0, adz, h)
             we, wnn, wu = wind_at(tb, woff, wn, wz0, wdz, h)
-            rxy = math.sqrt(x * x + y * y)
-            ex, ey = -y / rxy, x / rxy
-            ux, uy, uz = x / rad, y / rad, z / rad
-            nx, ny, nz = -uz * ey, uz * ex, ux * ey - uy * ex
-            wbx = we * ex + wnn * nx + wu * ux
-            wby = we * ey + wnn * ny + wu * uy
-            wbz = wnn * nz + wu * uz
+            wbx, wby, wbz = wind_xyz(x, y, z, we, wnn, wu)
             ww0 = rw[0] * wbx + rw[1] * wby + rw[2] * wbz
             ww1 = rw[3] * wbx + rw[4] * wby + rw[5] * wbz
             ww2 = rw[6] * wbx + rw[7] * wby + rw[8] * wbz

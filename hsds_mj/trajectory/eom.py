@@ -14,7 +14,7 @@ import numpy as np
 
 from ..constants import J2_TITAN, J3_TITAN, R_TITAN_M
 from ..physics.ablation import ablation_rate_kg_s
-from ..physics.air import air_at, wind_at
+from ..physics.air import air_at, wind_at, wind_xyz
 from ..physics.gravity import gravity_accel_xyz
 from ..vehicle.configuration import phase_areas
 
@@ -55,14 +55,9 @@ def aero_state(t, y, phase, p, air, vt):
     rho, a_snd, lam = air_at(air, 0, int(p[P_ATM + 2]), p[P_ATM], p[P_ATM + 1], h)
     we, wn, wu = wind_at(air, int(p[P_WIND + 3]), int(p[P_WIND + 2]), p[P_WIND], p[P_WIND + 1], h)
     ux, uy, uz = x / r, yy / r, z / r                 # up
-    rho_xy = math.hypot(x, yy)
-    ex, ey = -yy / rho_xy, x / rho_xy                 # east (z-component 0)
-    nx, ny, nz = uy * 0.0 - uz * ey, uz * ex - ux * 0.0, ux * ey - uy * ex   # north = up x east
+    wx, wy, wz = wind_xyz(x, yy, z, we, wn, wu)
     om = p[P_OMEGA]
-    ax_ = -om * yy + we * ex + wn * nx + wu * ux
-    ay_ = om * x + we * ey + wn * ny + wu * uy
-    az_ = wn * nz + wu * uz
-    rx, ry, rz = vx - ax_, vy - ay_, vz - az_
+    rx, ry, rz = vx - (-om * yy + wx), vy - (om * x + wy), vz - wz     # air-relative: less (Omega x r + wind)
     vrel = math.sqrt(rx * rx + ry * ry + rz * rz)
     mach = vrel / a_snd
     kn = lam / p[P_LREF]

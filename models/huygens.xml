@@ -4,8 +4,10 @@
      Axes: every body frame is at that body's centre of mass; body x is the probe's symmetry axis,
      +x aft (from the front shield toward the back cover and the parachutes), so the axial
      aerodynamic specific force is positive when decelerating. Lengths in m, masses in kg.
-     Masses, inertias, riser lengths and stiffnesses below are the packaged defaults; hsds_mj.flight6dof.model
-     overwrites them from the scenario and its parameters before compiling.
+     This file is the model that flies the default scenario. hsds_mj.flight6dof.model changes named elements
+     through mujoco.MjSpec for what a scenario sets: the masses (the vehicle's mass model), the shield's and
+     back cover's inertias with them (scaled from the masses here), the line lengths, the surface friction,
+     and the foredome hull where the surface parameters change its radii.
      World frame: a Titan-fixed local frame (x east, y north, z up at an anchor point the mission
      re-centres as the probe moves); gravity, Coriolis and centrifugal forces come from the callback. -->
 <mujoco model="huygens">
@@ -24,6 +26,8 @@
     <!-- unit frustum: radius 1 at z=-1, radius r at z=+1 -->
     <mesh name="shield_cone" builtin="cone" params="48 0.463" scale="1.35 1.35 0.209"/>
     <mesh name="cover_cone" builtin="cone" params="48 0.222" scale="1.35 1.35 0.39"/>
+    <!-- the foredome collision hull dm_foredome_hull (generated: hsds_mj.flight6dof.model.write_foredome_hull) -->
+    <include file="foredome_hull.xml"/>
     <texture name="grid" type="2d" builtin="checker" rgb1="0.45 0.35 0.25" rgb2="0.4 0.3 0.2" width="256" height="256"/>
     <material name="soil" texture="grid" texrepeat="50 50"/>
   </asset>
@@ -35,7 +39,7 @@
     </default>
     <default class="rim">
       <!-- half sizes: 2 m radial, 2 m tangential, 0.3 m deep (deeper than any soil crater) -->
-      <geom type="box" size="2 2 0.3" material="soil" condim="6" friction="0.4 0.005 0.03"/>
+      <geom type="box" size="2 2 0.3" material="soil" condim="6" friction="0.4 0.027 0.051"/>
     </default>
     <site size="0.02" group="3"/>
     <tendon limited="true" width="0.01" rgba="0.9 0.9 0.7 1"/>
@@ -48,17 +52,19 @@
     <body name="dm">
       <freejoint name="dm"/>
       <inertial pos="0 0 0" mass="201.123" diaginertia="35 28 28"/>
-      <geom name="dm_body" type="cylinder" size="0.65 0.325" pos="-0.025 0 0" euler="0 90 0" rgba="0.75 0.7 0.55 1"/>
-      <geom name="dm_foredome_visual" type="ellipsoid" size="0.18 0.65 0.65" pos="-0.35 0 0" rgba="0.8 0.75 0.6 1"/>
+      <!-- visual: the side wall from the foredome cap's edge to the top (x = +0.30), and the cap as an ellipsoid
+           of the cap's height h = R - sqrt(R^2 - r^2) (R 1.75, r 0.65) and the DM radius, from the apex
+           (x = -0.53); full precision: they are what model.py's set_foredome gives for these radii -->
+      <geom name="dm_body" type="cylinder" size="0.65 0.3524038404635961" pos="-0.05240384046359606 0 0" euler="0 90 0"
+            rgba="0.75 0.7 0.55 1"/>
+      <geom name="dm_foredome_visual" type="ellipsoid" size="0.12519231907280792 0.65 0.65" pos="-0.4048076809271921 0 0"
+            rgba="0.8 0.75 0.6 1"/>
       <geom name="dm_top_platform" type="cylinder" size="0.55 0.03" pos="0.33 0 0" euler="0 90 0" rgba="0.6 0.6 0.6 1"/>
-      <!-- collision: the foredome cap as a sphere, apex at x = -0.53, and its edge ring (the DM's 0.65 m radius at
-           the cap base, and 0.2 m of the side wall above it) as a cylinder. These are stand-ins for a bare viewer:
-           model.py replaces them by one convex mesh, the hull of the cap cut at its edge on that side wall, built
-           from the surface preset's radii (foredome_hull). condim 6: sliding, torsional and rolling friction. -->
-      <geom name="dm_foredome" type="sphere" size="1.75" pos="1.22 0 0" contype="1" conaffinity="0" group="3"
-            condim="6" friction="0.4 0.005 0.03" rgba="0 0 0 0"/>
-      <geom name="dm_foredome_edge" type="cylinder" size="0.65 0.1" pos="-0.305 0 0" euler="0 90 0" contype="1"
-            conaffinity="0" group="3" condim="6" friction="0.4 0.005 0.03" rgba="0 0 0 0"/>
+      <!-- collision: one convex mesh, the hull of the foredome cap (a sphere of radius 1.75, apex at x = -0.53,
+           site foredome_apex) cut at the DM's 0.65 m radius, and 0.2 m of the side wall above that edge.
+           condim 6: sliding, torsional and rolling friction. -->
+      <geom name="dm_foredome" type="mesh" mesh="dm_foredome_hull" contype="1" conaffinity="0" group="3"
+            condim="6" friction="0.4 0.027 0.051" rgba="0 0 0 0"/>
       <geom name="hasi_boom_1" type="capsule" fromto="-0.05 0.65 0 -0.05 1.20 0" size="0.01" rgba="0.3 0.3 0.3 1"/>
       <geom name="hasi_boom_2" type="capsule" fromto="-0.05 -0.65 0 -0.05 -1.20 0" size="0.01" rgba="0.3 0.3 0.3 1"/>
       <!-- 36 spin vanes on the foredome rim, canted 2.5 deg about their radial axis -->
@@ -118,7 +124,7 @@
     <!-- Front shield: 2.7 m, 60 deg sphere-cone; nose at DM x = -0.74, CoM 0.42 m aft of the nose. -->
     <body name="shield" pos="-0.32 0 0">
       <freejoint name="shield"/>
-      <inertial pos="0 0 0" mass="90.737" diaginertia="74.4 43 43"/>
+      <inertial pos="0 0 0" mass="90.737" diaginertia="74.415682125 43 43"/>
       <geom name="shield_cone" type="mesh" mesh="shield_cone" pos="-0.043 0 0" euler="0 -90 0" rgba="0.35 0.3 0.25 1"/>
       <geom name="shield_nose" type="ellipsoid" size="0.1675 0.625 0.625" pos="-0.2525 0 0" rgba="0.35 0.3 0.25 1"/>
     </body>
@@ -134,7 +140,7 @@
     <!-- Pilot chute, in its mortar on the back cover (2.59 m canopy when deployed). -->
     <body name="pilot" pos="0.66 0 0">
       <freejoint name="pilot"/>
-      <inertial pos="0 0 0" mass="0.6" diaginertia="0.01 0.01 0.01"/>
+      <inertial pos="0 0 0" mass="0.6" diaginertia="0.001 0.001 0.001"/>
       <geom name="pilot_canopy" type="ellipsoid" size="0.5 1.295 1.295" rgba="0.95 0.5 0.1 0.8"/>
       <site name="pilot_c" pos="0 0 0"/>
     </body>
@@ -159,7 +165,7 @@
          collidable (conaffinity 1) then. -->
     <body name="ground" mocap="true" pos="0 0 -1e4">
       <geom name="ground" type="plane" size="0 0 1" contype="0" conaffinity="0" material="soil"
-            condim="6" friction="0.4 0.005 0.03"/>
+            condim="6" friction="0.4 0.027 0.051"/>
     </body>
     <!-- The crater rim: 16 boxes whose inner top edges form a 16-gon circumscribing the crater's rim circle,
          their tops on the undisturbed surface, the floor being the ground plane lowered to the crater
@@ -224,7 +230,7 @@
   </equality>
 
   <tendon>
-    <!-- tension-only lines: limited range 0..L (L from the model parameters) -->
+    <!-- tension-only lines: limited range 0..L, L from the riser site to the canopy's CoM (scenario [vehicle]) -->
     <spatial name="t_pilot" range="0 5.0">
       <site site="cover_bridle"/>
       <site site="pilot_c"/>

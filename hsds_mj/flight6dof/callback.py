@@ -24,6 +24,7 @@ from ..physics.air import air_at, wind_at
 from ..physics.canopy import canopy_drag_area_m2, inflation_fraction, wake_factor
 from ..physics.entry import drag_lift_areas, entry_coefficients
 from ..physics.gravity import gravity_accel_xyz
+from ..physics.quaternion import quat_to_mat9
 from ..physics.tables import grid_interp
 from ..surface.soil import BODY_RADIUS, DENSITY, DRAG_COEFFICIENT, KIND, NOSE_RADIUS, contact_area, soil_force, \
     soil_state, tip_force
@@ -146,13 +147,6 @@ def _addr(typingctx, ptr):
     return sig, codegen
 
 
-@numba.njit(cache=True, inline="always")
-def _quat_to_mat(q0, q1, q2, q3, r):
-    r[0] = 1 - 2 * (q2 * q2 + q3 * q3); r[1] = 2 * (q1 * q2 - q0 * q3); r[2] = 2 * (q1 * q3 + q0 * q2)
-    r[3] = 2 * (q1 * q2 + q0 * q3); r[4] = 1 - 2 * (q1 * q1 + q3 * q3); r[5] = 2 * (q2 * q3 - q0 * q1)
-    r[6] = 2 * (q1 * q3 - q0 * q2); r[7] = 2 * (q2 * q3 + q0 * q1); r[8] = 1 - 2 * (q1 * q1 + q2 * q2)
-
-
 @numba.njit(cache=True)
 def passive(tb, time, qpos, qvel, qfrc, ud):
     """Add every body's gravity, inertial and aerodynamic force to ``qfrc`` (see the module docstring)."""
@@ -170,7 +164,7 @@ def passive(tb, time, qpos, qvel, qfrc, ud):
         if tb[b + B_ACTIVE] == 0.0:
             continue
         p0, p1, p2 = qpos[7 * i], qpos[7 * i + 1], qpos[7 * i + 2]
-        _quat_to_mat(qpos[7 * i + 3], qpos[7 * i + 4], qpos[7 * i + 5], qpos[7 * i + 6], r)
+        quat_to_mat9(qpos[7 * i + 3], qpos[7 * i + 4], qpos[7 * i + 5], qpos[7 * i + 6], r)
         v0, v1, v2 = qvel[6 * i], qvel[6 * i + 1], qvel[6 * i + 2]
         wl0, wl1, wl2 = qvel[6 * i + 3], qvel[6 * i + 4], qvel[6 * i + 5]
         # planet-centred position, body-fixed and world axes
@@ -300,7 +294,7 @@ def _surface(tb, qpos, qvel, qfrc, ud):
     tip's force is diagnosed, not applied."""
     sp = tb[H_SOIL:H_SOIL + N_SOIL]
     r = np.empty(9)
-    _quat_to_mat(qpos[3], qpos[4], qpos[5], qpos[6], r)
+    quat_to_mat9(qpos[3], qpos[4], qpos[5], qpos[6], r)
     p0, p1, p2 = qpos[0], qpos[1], qpos[2]
     w0 = r[0] * qvel[3] + r[1] * qvel[4] + r[2] * qvel[5]
     w1 = r[3] * qvel[3] + r[4] * qvel[4] + r[5] * qvel[5]
@@ -363,7 +357,7 @@ def _tensions(tb, qpos, qvel, ud):
         for e in range(2):
             i = int(tb[t + 4 * e])
             s0, s1, s2 = tb[t + 4 * e + 1], tb[t + 4 * e + 2], tb[t + 4 * e + 3]
-            _quat_to_mat(qpos[7 * i + 3], qpos[7 * i + 4], qpos[7 * i + 5], qpos[7 * i + 6], r)
+            quat_to_mat9(qpos[7 * i + 3], qpos[7 * i + 4], qpos[7 * i + 5], qpos[7 * i + 6], r)
             a0 = r[0] * s0 + r[1] * s1 + r[2] * s2
             a1 = r[3] * s0 + r[4] * s1 + r[5] * s2
             a2 = r[6] * s0 + r[7] * s1 + r[8] * s2

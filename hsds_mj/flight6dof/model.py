@@ -1,16 +1,22 @@
-"""Load the Huygens MJCF, fill masses, inertias and lines from the scenario and the model parameters, compile,
-and fill the callback's numeric table.
+"""Load the Huygens MJCF, change its named elements through ``mujoco.MjSpec`` for what the scenario sets,
+compile, and fill the callback's numeric table.
+
+The MJCF (models/huygens.xml, sources in models/README.md) holds the geometry, the sites, the default masses
+and inertias, the line lengths and the surface friction: it is the model that flies the default scenario.
+The scenario changes: the masses (mass model below), the shield's and back cover's inertias with them, the
+line lengths (``[vehicle]``), the friction and, where its parameters change the foredome's radii, the
+foredome hull (``[surface]``). Line stiffness and aerodynamic constants: :class:`Params` (E, FACTS §9).
 
 Mass model (FACTS §1, S1; scenario Vehicle): DM = landed mass - stabiliser; main = phase-3 - phase-4 mass;
 shield = phase-2 - phase-3 mass (+ the entry ablation, taken from the shield); back cover = the phase-1 -
-phase-2 drop less the ablation and the pilot. Inertias, CoM positions, line lengths and stiffnesses: FACTS §9
-estimates (E), the :class:`Params` defaults; models/README.md lists the sources.
+phase-2 drop less the ablation and the pilot. The pilot's and stabiliser's masses are the MJCF's (E).
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from xml.etree import ElementTree
 
 import mujoco
 import numpy as np
@@ -19,6 +25,7 @@ from ..constants import R_TITAN_M
 from ..environment.gravity import gravity_accel_xyz
 from ..physics.air import air_columns, wind_columns
 from ..scenario.schema import Scenario
+from ..scenario.loader import load_scenario
 from ..surface import resolve_surface
 from ..surface.soil import PENETROMETER_TIP_AREA_M2, SoilParams
 from ..trajectory.setup import FlightEnvironment
@@ -26,6 +33,8 @@ from ..vehicle import configuration as vc
 from . import callback as cb
 
 MODEL_PATH = Path(__file__).resolve().parents[1] / "models" / "huygens.xml"   # shipped in the package
+#: The MJCF include holding the foredome hull mesh (written by :func:`write_foredome_hull`).
+HULL_PATH = MODEL_PATH.with_name("foredome_hull.xml")
 
 #: Body order of the free joints (the callback's body blocks follow it).
 BODIES = ("dm", "shield", "cover", "pilot", "main", "stab")
@@ -34,6 +43,9 @@ DM, SHIELD, COVER, PILOT, MAIN, STAB = range(6)
 LINES = (("t_pilot", COVER, "cover_bridle", PILOT, "pilot_c"), ("t_main", DM, "dm_riser", MAIN, "main_c"),
          ("t_stab", DM, "dm_riser", STAB, "stab_c"))
 WELDS = ("w_shield", "w_cover", "w_pilot", "w_main", "w_stab")
+#: Bodies whose MJCF inertia is the one at the MJCF mass, scaled with the scenario's mass; the DM keeps
+#: FACTS §9's at any mass and the packed canopies their E values.
+MASS_SCALED = ("shield", "cover")
 #: Mocap bodies of the crater rim (models/huygens.xml).
 N_RIM = 16
 #: Height of the DM side wall in the foredome's collision hull, above the cap's edge [m] (deeper than any
@@ -49,14 +61,9 @@ SENSOR_SITES = ("hasi_servo", "hasi_piezo", "casu", "rasu", "ssp_penetrometer", 
 
 @dataclass(frozen=True)
 class Params:
-    """Model parameters of the 6-DoF train, SI units. All E (FACTS §9) unless marked."""
+    """Model parameters of the 6-DoF train that are no part of the MJCF, SI units. All E (FACTS §9) unless
+    marked. The vanes' count, area, radius and cant are the MJCF's vane geoms."""
 
-    pilot_mass_kg: float = 0.6                  # canopy + bridle (2.59 m DGB)
-    stab_mass_kg: float = 1.3                   # canopy + lines (3.03 m DGB); inside the 202.423 kg
-    dm_inertia_kg_m2: tuple = (35.0, 28.0, 28.0)  # spin, transverse (FACTS §9: 35 +-10, 28 +-8)
-    shield_axial_factor: float = 0.45           # I_axial = f m R^2 (FACTS §9 method: thin cone shell, f=0.5)
-    shield_transverse_kg_m2: float = 43.0       # about its own CoM, at 90.737 kg; keeps I_spin/I_t ~1.3
-    cover_inertia_kg_m2: tuple = (10.5, 8.0, 8.0)  # at 21.023 kg
     pilot_line_ea_n: float = 5.0e4              # axial stiffness EA of each line
     main_line_ea_n: float = 2.0e5
     stab_line_ea_n: float = 2.0e4
@@ -67,14 +74,9 @@ class Params:
     canopy_added_mass_coef: float = 0.5         # m_a = c rho (4/3) pi (D/2)^3 f^1.5
     canopy_damping_time_s: float = 0.5          # decay time of a canopy's rotation about its CoM
     cover_cd: float = 0.8                       # back cover alone, on the 2.7 m disk
-    vane_count: int = 36                        # FACTS §1 (V)
-    vane_area_m2: float = 0.012                 # 0.15 m chord x 0.08 m span
-    vane_radius_m: float = 0.62
-    vane_cant_deg: float = 2.5                  # FACTS §9: 2-3 deg
     vane_cl_alpha_per_rad: float = 0.84         # slender-wing pi AR / 2, AR 0.53
     ablation_ref_altitude_m: float = 160.0e3    # where the entry ablation is complete (FACTS §3b: T0)
     park_distance_m: float = 2000.0             # released bodies farther than this are frozen
-    weld_solref: tuple = (0.01, 1.0)            # stowed-part welds: time constant 2 dt at 5 ms
     line_impedance: float = 1.0e-3              # solimp d of the line limits: physical spring-damper
 
 
@@ -93,13 +95,14 @@ class MassModel:
         return self.dm + self.shield_entry + self.cover + self.pilot + self.main + self.stab
 
 
-def mass_model(scenario: Scenario, params: Params) -> MassModel:
+def mass_model(scenario: Scenario, pilot_kg: float, stab_kg: float) -> MassModel:
+    """Body masses [kg] from the scenario's phase masses and the pilot's and stabiliser's (the MJCF's)."""
     v = scenario.vehicle
     main = v.mass_after_front_shield_kg - v.mass_under_stabiliser_kg
     shield = v.mass_after_back_cover_kg - v.mass_after_front_shield_kg
-    cover = v.mass_entry_kg - v.mass_after_back_cover_kg - v.ablation_mass_kg - params.pilot_mass_kg
-    mm = MassModel(dm=v.mass_under_stabiliser_kg - params.stab_mass_kg, shield_entry=shield + v.ablation_mass_kg,
-                   shield=shield, cover=cover, pilot=params.pilot_mass_kg, main=main, stab=params.stab_mass_kg)
+    cover = v.mass_entry_kg - v.mass_after_back_cover_kg - v.ablation_mass_kg - pilot_kg
+    mm = MassModel(dm=v.mass_under_stabiliser_kg - stab_kg, shield_entry=shield + v.ablation_mass_kg,
+                   shield=shield, cover=cover, pilot=pilot_kg, main=main, stab=stab_kg)
     if min(mm.dm, mm.shield, mm.cover, mm.main) <= 0.0:
         raise ValueError(f"inconsistent mass model from the scenario: {mm}")
     return mm
@@ -127,62 +130,90 @@ def foredome_hull(nose_radius_m: float, body_radius_m: float, apex_x_m: float,
     return np.vstack([[apex_x_m, 0.0, 0.0], cap, side])
 
 
+def _hull_vertices(spec: mujoco.MjSpec, nose_radius_m: float, body_radius_m: float) -> np.ndarray:
+    """The hull of a foredome of these radii with its apex at the MJCF's site, as the mesh stores it."""
+    return foredome_hull(nose_radius_m, body_radius_m, spec.site("foredome_apex").pos[0]).ravel().astype(np.float32)
+
+
+def set_foredome(spec: mujoco.MjSpec, nose_radius_m: float, body_radius_m: float):
+    """Give ``spec`` the foredome of these radii where they are not the MJCF's: the collision hull, and the
+    visual cap (an ellipsoid of the cap's height) and side wall (from the cap's edge to the DM's top)."""
+    verts = _hull_vertices(spec, nose_radius_m, body_radius_m)
+    mesh = spec.mesh("dm_foredome_hull")
+    if np.array_equal(verts, np.asarray(mesh.uservert)):
+        return
+    mesh.uservert = verts.tolist()
+    apex_x = spec.site("foredome_apex").pos[0]
+    cap_h = nose_radius_m - math.sqrt(nose_radius_m ** 2 - body_radius_m ** 2)
+    visual = spec.geom("dm_foredome_visual")
+    visual.size[0:3], visual.pos[0] = (cap_h, body_radius_m, body_radius_m), apex_x + cap_h
+    body = spec.geom("dm_body")
+    top = body.pos[0] + body.size[1]
+    body.size[0] = body_radius_m
+    body.size[1], body.pos[0] = 0.5 * (top - apex_x - cap_h), 0.5 * (top + apex_x + cap_h)
+
+
+def foredome_hull_mjcf(verts: np.ndarray) -> str:
+    """Text of the MJCF include holding the mesh ``dm_foredome_hull`` (float32 vertices, exact in 9 digits)."""
+    rows = "\n".join("        " + " ".join(f"{float(c):.9g}" for c in p) for p in verts.reshape(-1, 3))
+    return ("<!-- Generated by hsds_mj.flight6dof.model.write_foredome_hull(): do not edit. The points whose convex\n"
+            "     hull is the foredome (foredome_hull) for the default surface preset's radii, apex at the site\n"
+            "     foredome_apex of huygens.xml; tests/test_model.py fails when they disagree. -->\n"
+            f"<mujoco>\n  <mesh name=\"dm_foredome_hull\" vertex=\"\n{rows}\"/>\n</mujoco>\n")
+
+
+def default_hull_vertices() -> np.ndarray:
+    """The foredome hull of the default scenario's surface preset, with the apex at the MJCF's site (read from
+    the XML text: compiling the MJCF needs the include this makes)."""
+    srf = load_scenario().surface
+    soil = resolve_surface(srf.preset, dict(srf.params), srf.presets_file or None)
+    site = ElementTree.parse(MODEL_PATH).getroot().find(".//site[@name='foredome_apex']")
+    apex_x = float(site.get("pos").split()[0])
+    return foredome_hull(soil.nose_radius_m, soil.body_radius_m, apex_x).ravel().astype(np.float32)
+
+
+def write_foredome_hull(path: Path = HULL_PATH):
+    """(Re)write the MJCF include of the foredome hull after a change of the default preset's radii, the
+    apex site or :func:`foredome_hull`."""
+    Path(path).write_text(foredome_hull_mjcf(default_hull_vertices()))
+
+
+def vane_geometry(spec: mujoco.MjSpec) -> tuple[int, float, float, float]:
+    """(count, area [m^2], radius [m], cant [rad]) of the MJCF's spin vanes (class ``vane`` on the DM; their
+    size is the half chord and half span, their second Euler angle the cant)."""
+    vanes = [g for g in spec.body("dm").geoms if g.classname.name == "vane"]
+    g = vanes[0]
+    return len(vanes), (2 * g.size[0]) * (2 * g.size[1]), math.hypot(g.pos[1], g.pos[2]), math.radians(g.alt.euler[1])
+
+
 class FlightModel:
     """The compiled model, its data, the callback table (a view of ``model.numeric_data``) and indices."""
 
     def __init__(self, scenario: Scenario, env: FlightEnvironment, params: Params = Params()):
         self.scenario, self.env, self.params = scenario, env, params
-        self.mass = mass_model(scenario, params)
-        srf = scenario.surface
+        spec = mujoco.MjSpec.from_file(str(MODEL_PATH))
+        self.mass = mm = mass_model(scenario, spec.body("pilot").mass, spec.body("stab").mass)
+        srf, v = scenario.surface, scenario.vehicle
         self.soil: SoilParams = resolve_surface(srf.preset, dict(srf.params), srf.presets_file or None,
                                                  scenario.source)
-        spec = mujoco.MjSpec.from_file(str(MODEL_PATH))
-        # the foredome collision shape is the soil law's: the convex hull of the cap (radius R, apex kept at
-        # its MJCF place) and the edge ring (radius r) with FOREDOME_SIDE_M of the side wall above it; the
-        # MJCF's sphere and edge cylinder are its stand-ins for a bare viewer. The visual cap follows.
         soil = self.soil
-        dome = spec.geom("dm_foredome")
-        apex_x = dome.pos[0] - dome.size[0]
-        edge_depth = math.sqrt(soil.nose_radius_m ** 2 - soil.body_radius_m ** 2)   # sphere centre to the edge
-        cap_h = soil.nose_radius_m - edge_depth
-        spec.add_mesh(name="dm_foredome_hull",
-                      uservert=foredome_hull(soil.nose_radius_m, soil.body_radius_m, apex_x).ravel().tolist())
-        dome.type, dome.meshname = mujoco.mjtGeom.mjGEOM_MESH, "dm_foredome_hull"
-        dome.pos, dome.size = [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]
-        spec.delete(spec.geom("dm_foredome_edge"))
-        visual = spec.geom("dm_foredome_visual")
-        visual.size[0:3], visual.pos[0] = (cap_h, soil.body_radius_m, soil.body_radius_m), apex_x + cap_h
-        body = spec.geom("dm_body")                       # visual: the side wall from the cap base to the top
-        top = body.pos[0] + body.size[1]
-        body.size[1], body.pos[0] = 0.5 * (top - apex_x - cap_h), 0.5 * (top + apex_x + cap_h)
+        apex_x = spec.site("foredome_apex").pos[0]
+        set_foredome(spec, soil.nose_radius_m, soil.body_radius_m)
         for name in ("dm_foredome", "ground") + tuple(f"rim{k}" for k in range(N_RIM)):
-            spec.geom(name).friction[0] = soil.friction_coefficient
-            spec.geom(name).friction[1] = soil.torsional_friction_m
-            spec.geom(name).friction[2] = soil.rolling_friction_m
-        mm, v = self.mass, scenario.vehicle
-        ratio_s = mm.shield_entry / 90.737
-        inert = {
-            "dm": (mm.dm, params.dm_inertia_kg_m2),
-            "shield": (mm.shield_entry, (params.shield_axial_factor * mm.shield_entry * (0.5 * v.entry_diameter_m) ** 2,
-                                         params.shield_transverse_kg_m2 * ratio_s, params.shield_transverse_kg_m2 * ratio_s)),
-            "cover": (mm.cover, tuple(c * mm.cover / 21.023 for c in params.cover_inertia_kg_m2)),
-            "pilot": (mm.pilot, (1e-3, 1e-3, 1e-3)), "main": (mm.main, (0.05, 0.05, 0.05)),
-            "stab": (mm.stab, (0.01, 0.01, 0.01)),
-        }
-        for name, (mass, diag) in inert.items():
+            spec.geom(name).friction = [soil.friction_coefficient, soil.torsional_friction_m, soil.rolling_friction_m]
+        for name, mass in zip(BODIES, (mm.dm, mm.shield_entry, mm.cover, mm.pilot, mm.main, mm.stab)):
             b = spec.body(name)
-            b.mass, b.inertia = mass, list(diag)
-        for eq in spec.equalities:
-            eq.solref = list(params.weld_solref)
-        lengths = {"t_pilot": v.pilot_line_m, "t_main": v.main_line_m, "t_stab": v.stabiliser_line_m}
-        for t in spec.tendons:
-            t.range = [0.0, lengths[t.name]]
+            if name in MASS_SCALED:
+                b.inertia = [i * mass / b.mass for i in b.inertia]
+            b.mass = mass
+        for (name, *_ends), length in zip(LINES, (v.pilot_line_m, v.main_line_m, v.stabiliser_line_m)):
+            spec.tendon(name).range = [0.0, length]
+        self.vane = vane_geometry(spec)
         tb = self._table_layout()
-        spec.numerics[0].size = tb
-        spec.numerics[0].data = list(np.zeros(tb))
+        spec.numeric("flight6dof").size = tb
+        spec.numeric("flight6dof").data = list(np.zeros(tb))
         self.model = spec.compile()
         m = self.model
-        m.opt.gravity[:] = 0.0
         self.data = mujoco.MjData(m)
         self.body_id = {n: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, n) for n in BODIES + ("ground",)}
         self.eq_id = {n: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_EQUALITY, n) for n in WELDS}
@@ -196,6 +227,7 @@ class FlightModel:
                           for k in range(N_RIM)]
         self.rim_geom = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"rim{k}") for k in range(N_RIM)]
         self.surface_geoms = {self.ground_geom, *self.rim_geom}
+        edge_depth = math.sqrt(soil.nose_radius_m ** 2 - soil.body_radius_m ** 2)   # sphere centre to the edge
         self.dome_center_x = float(apex_x + soil.nose_radius_m)   # the cap sphere's centre on the DM axis
         # the cap's edge ring: its centre on the DM axis, and the cosine of the tilt at which it takes over
         self.edge_x = self.dome_center_x - edge_depth
@@ -267,8 +299,9 @@ class FlightModel:
         t[cb.H_ENTRY_REF:cb.H_ENTRY_REF + 3] = self.entry_cm_dm()
         vt = vc.DescentVehicle(v, sc.events, aero).table   # per-phase constants, as the 3-DoF flies them
         t[cb.H_DM_CDA] = vt[vc.V_DM_CDA]
-        t[cb.H_VANE_K] = p.vane_count * p.vane_area_m2 * p.vane_cl_alpha_per_rad * p.vane_radius_m
-        t[cb.H_VANE_CANT], t[cb.H_VANE_RADIUS] = math.radians(p.vane_cant_deg), p.vane_radius_m
+        count, area, radius, cant = self.vane
+        t[cb.H_VANE_K] = count * area * p.vane_cl_alpha_per_rad * radius
+        t[cb.H_VANE_CANT], t[cb.H_VANE_RADIUS] = cant, radius
         t[cb.H_NTENDON:cb.H_NTENDON + 2] = len(LINES), self._tendon_off
         t[cb.H_BODY_OFF] = self._body_off
         g = math.hypot(*gravity_accel_xyz(R_TITAN_M + sc.surface.elevation_m, 0.0, 0.0))
@@ -300,15 +333,15 @@ class FlightModel:
         """Line limits as physical tension-only spring-dampers: direct-form solref (-k A0, -c A0) with A0 the
         row's diagonal inverse inertia (tendon_invweight0) and a small constant impedance, so that the limit
         force is k (l - L) + c dl/dt whatever the bodies' masses (computation.rst, eq. solref_direct)."""
-        m, p, mm, t, v = self.model, self.params, self.mass, self.table, self.scenario.vehicle
+        m, p, mm, t = self.model, self.params, self.mass, self.table
         canopy = {PILOT: mm.pilot, MAIN: mm.main, STAB: mm.stab}
-        for j, ((name, ia, sa, ib, sb), ea, length) in enumerate(zip(
-                LINES, (p.pilot_line_ea_n, p.main_line_ea_n, p.stab_line_ea_n),
-                (v.pilot_line_m, v.main_line_m, v.stabiliser_line_m))):
+        for j, ((name, ia, sa, ib, sb), ea) in enumerate(zip(
+                LINES, (p.pilot_line_ea_n, p.main_line_ea_n, p.stab_line_ea_n))):
+            tid = self.tendon_id[name]
+            length = float(m.tendon_range[tid, 1])
             k = ea / length
             mu = canopy[ib]
             c = 2.0 * p.line_damping_ratio * math.sqrt(k * mu)
-            tid = self.tendon_id[name]
             a0 = m.tendon_invweight0[tid]
             m.tendon_solref_lim[tid] = (-k * a0, -c * a0)
             d = p.line_impedance

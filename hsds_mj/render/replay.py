@@ -24,17 +24,21 @@ import pandas as pd
 
 from ..constants import R_TITAN_M
 from ..errors import InputError
+from ..physics.quaternion import axis_angle_matrix, matrix_to_quat, quat_to_matrix
+from .scene import RIG
 
 G_TITAN_M_S2 = 1.35
 #: Canopy events: name -> (deployment event, delay to line stretch [s], inflated event).
 CANOPY_EVENTS = {"pilot": ("t0", 0.15, "pilot_inflated"), "main": ("back_cover_release", 1.0, "main_inflated"),
                  "stab": ("main_release", 1.0, "stabiliser_inflated")}
-#: Line length from the riser attachment to each canopy's CoM [m] (models/huygens.xml tendons).
-LINE_M = {"pilot": 5.0, "main": 22.0, "stab": 10.0}
-RISER_ATTACH = np.array([0.36, 0.0, 0.0])        # dm_riser site, DM frame
-COVER_BRIDLE = np.array([0.32, 0.0, 0.0])        # cover_bridle site, cover frame
+#: From the compiled flight model (scene.RIG): line length from the riser attachment to each canopy's CoM
+#: [m] (its tendon's range), the riser attachments (sites dm_riser, DM frame; cover_bridle, back-cover
+#: frame) and the foredome apex's distance below the DM's CoM on its axis (site foredome_apex).
+LINE_M = RIG.line_m
+RISER_ATTACH = RIG.riser_attach
+COVER_BRIDLE = RIG.cover_bridle
+APEX_BELOW_COM_M = -RIG.apex_x_m
 HIDE_BEYOND_M = 3000.0
-APEX_BELOW_COM_M = 0.53                           # foredome apex on the DM axis (models/huygens.xml)
 COLLAPSED_HEIGHT_M = 0.3                          # the stabiliser's centre once it lies on the ground
 PHASE_LABELS = {"entry": "entry", "pilot": "pilot chute", "main": "main parachute",
                 "main_no_shield": "main parachute, shield off", "stabiliser": "stabiliser", "surface": "on the surface"}
@@ -55,33 +59,6 @@ class State:
     heat: float                     # rho v^3 relative to its peak (0..1): entry glow
     lines: dict = field(default_factory=dict)   # canopy -> the body its riser pulls on (None: slack)
     active_canopy: str | None = None            # the canopy carrying the DM
-
-
-def _quat_from_matrix(rot: np.ndarray) -> np.ndarray:
-    """Unit quaternion (w, x, y, z) of a rotation matrix."""
-    m = rot
-    t = np.trace(m)
-    if t > 0:
-        s = math.sqrt(t + 1.0) * 2
-        q = [0.25 * s, (m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s]
-    else:
-        i = int(np.argmax(np.diag(m)))
-        j, k = (i + 1) % 3, (i + 2) % 3
-        s = math.sqrt(1.0 + m[i, i] - m[j, j] - m[k, k]) * 2
-        q = np.zeros(4)
-        q[0] = (m[k, j] - m[j, k]) / s
-        q[1 + i] = 0.25 * s
-        q[1 + j] = (m[j, i] + m[i, j]) / s
-        q[1 + k] = (m[k, i] + m[i, k]) / s
-    q = np.asarray(q, float)
-    return q / np.linalg.norm(q)
-
-
-def _axis_angle(axis, angle) -> np.ndarray:
-    a = np.asarray(axis, float)
-    a = a / np.linalg.norm(a)
-    k = np.array([[0, -a[2], a[1]], [a[2], 0, -a[0]], [-a[1], a[0], 0]])
-    return np.eye(3) + math.sin(angle) * k + (1 - math.cos(angle)) * (k @ k)
 
 
 def _align_x(x_axis: np.ndarray) -> np.ndarray:
@@ -206,11 +183,7 @@ class Replay:
         qb = q[j] * (1.0 if np.dot(q[i], q[j]) >= 0 else -1.0)
         quat = (1 - w) * q[i] + w * qb
         quat /= np.linalg.norm(quat)
-        w_, x, y, z = quat
-        rot = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w_), 2 * (x * z + y * w_)],
-                        [2 * (x * y + z * w_), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w_)],
-                        [2 * (x * z - y * w_), 2 * (y * z + x * w_), 1 - 2 * (x * x + y * y)]])
-        return (1 - w) * p[i] + w * p[j], rot, bool(parked[i] and parked[j])
+        return (1 - w) * p[i] + w * p[j], quat_to_matrix(quat), bool(parked[i] and parked[j])
 
     def _bodies_from_frame(self, t):
         """Bodies relative to the DM in east-north-up axes at the DM."""
@@ -223,7 +196,7 @@ class Replay:
             p, rot, parked = self._sample(track, t)
             pos = enu @ (p - p_dm)
             if not parked and np.linalg.norm(pos) < HIDE_BEYOND_M:
-                out[name] = (pos, _quat_from_matrix(enu @ rot))
+                out[name] = (pos, matrix_to_quat(enu @ rot))
         return out
 
     def _visible(self, name, t):
@@ -244,7 +217,7 @@ class Replay:
         rot = _align_x(x)
         aoa = self._interp(self.aoa, t)
         if aoa:
-            rot = _axis_angle(rot[:, 1], aoa) @ rot
+            rot = axis_angle_matrix(rot[:, 1], aoa) @ rot
         sway_deg = 0.0
         if ev("main_inflated") <= t < ev("main_release"):
             sway_deg, period = 4.0, 2 * math.pi * math.sqrt(LINE_M["main"] / G_TITAN_M_S2)
@@ -256,16 +229,16 @@ class Replay:
             grow = _smooth((t - t_start) / 20.0)
             a = math.radians(sway_deg) * grow
             w = 2 * math.pi / period
-            rot = (_axis_angle([1, 0, 0], a * math.sin(w * (t - t_start))) @
-                   _axis_angle([0, 1, 0], 0.6 * a * math.sin(0.83 * w * (t - t_start) + 1.0)) @ rot)
-        return rot @ _axis_angle([1, 0, 0], self._interp(self.spin_angle, t))
+            rot = (axis_angle_matrix([1, 0, 0], a * math.sin(w * (t - t_start))) @
+                   axis_angle_matrix([0, 1, 0], 0.6 * a * math.sin(0.83 * w * (t - t_start) + 1.0)) @ rot)
+        return rot @ axis_angle_matrix([1, 0, 0], self._interp(self.spin_angle, t))
 
     def _landing_rotation(self, tau):
         """Upright at impact, then a tilt to 10 deg toward the south with a wobble halving each swing."""
         tilt = math.radians(10.0) * _smooth(tau / 1.5)
         wobble = math.radians(4.0) * math.exp(-tau * math.log(2) / 1.6) * math.sin(2 * math.pi * tau / 1.6)
         base = np.column_stack([[0, 0, 1.0], [1.0, 0, 0], [0, 1.0, 0]])   # x up, y east, z north
-        return _axis_angle([1, 0, 0], -(tilt + wobble * (tau > 0.3))) @ base
+        return axis_angle_matrix([1, 0, 0], -(tilt + wobble * (tau > 0.3))) @ base
 
     def _landing_shift(self, tau):
         """Site offset after impact: sink to the crater depth in 50 ms, bounce out, slide 35 cm south."""
@@ -281,7 +254,7 @@ class Replay:
         for name, (p0, _q0) in self.stowed.items():
             pose = self._place(name, t, rot, p0)
             if pose is not None and np.linalg.norm(pose[0]) < HIDE_BEYOND_M:
-                out[name] = (pose[0], _quat_from_matrix(pose[1]))
+                out[name] = (pose[0], matrix_to_quat(pose[1]))
         return out, site_shift
 
     def _place(self, name, t, rot, p0):
@@ -294,7 +267,8 @@ class Replay:
                 return rot @ p0, rot
             r_rel = self._dm_rotation(ev("front_shield_release"), self._interp(self.v_air, ev("front_shield_release")))
             fall = np.array([0.3 * tau, -0.2 * tau, -0.5 * 1.1 * tau ** 2 - 0.5 * tau])
-            tumble = _axis_angle([0, 1, 0], math.radians(12.0) * tau) @ _axis_angle([1, 0, 0], math.radians(25.0) * tau)
+            tumble = (axis_angle_matrix([0, 1, 0], math.radians(12.0) * tau) @
+                      axis_angle_matrix([1, 0, 0], math.radians(25.0) * tau))
             return r_rel @ p0 + fall, tumble @ r_rel
         if name in ("cover", "pilot"):
             return self._place_cover_pilot(name, t, rot, p0)
@@ -312,7 +286,7 @@ class Replay:
             r_bc = self._dm_rotation(t_bc, self._interp(self.v_air, t_bc))
             away = r_bc[:, 0] * (0.5 * 14.0 * tau ** 2 + 3.0 * tau) + np.array([1.5, 0.8, 0.0]) * tau
             cover_p = r_bc @ self.stowed["cover"][0] + away
-            cover_r = _axis_angle([0, 1, 0], math.radians(40.0) * tau) @ r_bc
+            cover_r = axis_angle_matrix([0, 1, 0], math.radians(40.0) * tau) @ r_bc
         if name == "cover":
             return cover_p, cover_r
         tau0 = t - ev("t0")
@@ -343,7 +317,7 @@ class Replay:
         if name == "main":
             return p_rel + np.array([0.8 * tau, 0.3 * tau, 0.5 * 1.2 * tau ** 2]), r_rel
         drop = min(tau * 4.5, p_rel[2] + APEX_BELOW_COM_M - COLLAPSED_HEIGHT_M)
-        lay = _axis_angle([0, 1, 0], math.radians(80.0) * _smooth(tau / 4.0)) @ r_rel
+        lay = axis_angle_matrix([0, 1, 0], math.radians(80.0) * _smooth(tau / 4.0)) @ r_rel
         return p_rel + np.array([1.0 * tau, 0.0, -drop]), lay
 
 

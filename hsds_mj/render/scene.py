@@ -4,8 +4,10 @@ Every flight body of ``models/huygens.xml`` becomes a mocap body here, in the sa
 the body's CoM, +x the symmetry axis, aft), so 6-DoF poses apply unchanged; the known parts get a
 detailed shape (60 deg sphere-cone shield, descent module with 36 spin vanes and HASI booms, back cover,
 disk-gap-band canopies with their gap), any other body keeps the primitive geoms of the flight model.
-The ``site`` body carries the surface plane and pebbles at the landing point. Nothing here collides or
-has dynamics; the GL context is not needed to build it.
+The descent module's foredome, side wall, top platform, vanes and booms, the canopies' diameters, the line
+attachment sites and the line lengths are read from the compiled flight model (:func:`flight_rig`). The
+``site`` body carries the surface plane and pebbles at the landing point. Nothing here collides or has
+dynamics; the GL context is not needed to build it.
 """
 from __future__ import annotations
 
@@ -16,9 +18,9 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from ..physics.quaternion import axis_angle_quat, quat_mul
+
 MODEL_PATH = Path(__file__).resolve().parents[1] / "models" / "huygens.xml"   # shipped in the package
-#: Nominal canopy diameters [m] (FACTS §2b) and line lengths [m] from the riser point (models/huygens.xml).
-CANOPY_DIAMETER_M = {"pilot": 2.59, "main": 8.30, "stab": 3.03}
 #: Canopy gore colours (even, odd) and metal/foil colours of the rigid parts.
 GORE_RGBA = {"pilot": ((0.95, 0.45, 0.10, 1), (0.95, 0.92, 0.85, 1)),
              "main": ((0.95, 0.93, 0.88, 1), (0.93, 0.40, 0.08, 1)),
@@ -26,6 +28,7 @@ GORE_RGBA = {"pilot": ((0.95, 0.45, 0.10, 1), (0.95, 0.92, 0.85, 1)),
 DM_RGBA = (0.78, 0.72, 0.55, 1)
 SHIELD_RGBA = (0.33, 0.28, 0.24, 1)
 COVER_RGBA = (0.86, 0.86, 0.90, 1)
+VANE_RGBA, BOOM_RGBA = (0.82, 0.82, 0.86, 1), (0.25, 0.25, 0.25, 1)
 GORES = 16
 SKYBOX_SIZE = 32
 #: Surface colours (dark plain with bright pebbles, DISR), sun direction (from the sun, world axes).
@@ -150,36 +153,71 @@ def _mesh_geom(body, meshname, rgba, **kw):
 
 
 def _euler_quat(axis_angles):
+    """Quaternion of successive rotations about body axes: [(axis index, degrees), ...]."""
     q = np.array([1.0, 0.0, 0.0, 0.0])
     for axis, deg in axis_angles:
-        qa = np.zeros(4)
-        mujoco.mju_axisAngle2Quat(qa, np.eye(3)[axis], math.radians(deg))
-        out = np.zeros(4)
-        mujoco.mju_mulQuat(out, q, qa)
-        q = out
+        q = quat_mul(q, axis_angle_quat(np.eye(3)[axis], math.radians(deg)))
     return q.tolist()
 
 
-def _build_dm(spec, body):
-    dome_c, dome_r = 0.72, 1.25                       # foredome: sphere of radius 1.25, apex at x = -0.53
-    u = np.linspace(0.0, math.asin(0.65 / dome_r), 10)
-    prof = [(dome_c - dome_r * math.cos(a), dome_r * math.sin(a)) for a in u]
-    prof += [(0.30, 0.65), (0.33, 0.55), (0.33, 0.0)]
+@dataclass(frozen=True)
+class FlightRig:
+    """What the renderer takes from the compiled flight model (DM axes unless marked, m)."""
+
+    riser_attach: np.ndarray        # site dm_riser
+    cover_bridle: np.ndarray        # site cover_bridle, back-cover axes
+    apex_x_m: float                 # site foredome_apex on the DM axis
+    line_m: dict                    # canopy body -> its line's length (tendon range), from the riser site
+    canopy_diameter_m: dict         # canopy body -> nominal diameter (its canopy geom's radial size x 2)
+
+
+def _compiled(model_path):
+    spec = mujoco.MjSpec.from_file(str(model_path))
+    return spec, spec.compile()
+
+
+def flight_rig(model_path=MODEL_PATH) -> FlightRig:
+    """Sites, line lengths and canopy diameters of the compiled flight model: each tendon's last site is on
+    the canopy it holds."""
+    _, m = _compiled(model_path)
+    line_m, diameter = {}, {}
+    for t in range(m.ntendon):
+        last = m.wrap_objid[m.tendon_adr[t] + m.tendon_num[t] - 1]
+        name = m.body(m.site_bodyid[last]).name
+        line_m[name] = float(m.tendon_range[t, 1])
+        diameter[name] = 2.0 * float(m.geom(f"{name}_canopy").size[1])
+    return FlightRig(riser_attach=m.site("dm_riser").pos.copy(), cover_bridle=m.site("cover_bridle").pos.copy(),
+                     apex_x_m=float(m.site("foredome_apex").pos[0]), line_m=line_m, canopy_diameter_m=diameter)
+
+
+#: The packaged flight model's rig (the replay's line lengths and attachment points, the canopies' sizes).
+RIG = flight_rig()
+CANOPY_DIAMETER_M = RIG.canopy_diameter_m
+
+
+def _build_dm(spec, body, flight):
+    """The foredome cap (its radius from the flight model's visual cap: R = (r^2 + h^2) / 2h), the side
+    wall and the top platform revolved, and the flight model's vanes and booms."""
+    fspec, m = flight
+    apex = float(m.site("foredome_apex").pos[0])
+    h, r = (float(c) for c in m.geom("dm_foredome_visual").size[0:2])
+    dome_r = (r * r + h * h) / (2.0 * h)
+    wall, top = m.geom("dm_body"), m.geom("dm_top_platform")
+    u = np.linspace(0.0, math.asin(r / dome_r), 10)
+    prof = [(apex + dome_r * (1.0 - math.cos(a)), dome_r * math.sin(a)) for a in u]
+    prof += [(float(wall.pos[0] + wall.size[1]), r), (float(top.pos[0]), float(top.size[0])), (float(top.pos[0]), 0.0)]
     v, f = revolve(prof)
     _mesh_geom(body, _add_mesh(spec, "dm_shape", v, f, shell=False), DM_RGBA)
     _geom(body, mujoco.mjtGeom.mjGEOM_CYLINDER, (0.45, 0.45, 0.47, 1), size=[0.3, 0.03, 0], pos=[0.36, 0, 0],
           quat=_euler_quat([(1, 90)]))
-    for k in range(36):                               # spin vanes on the foredome rim, canted 2.5 deg
-        a = 10.0 * k
-        pos = [-0.30, 0.62 * math.cos(math.radians(a)), 0.62 * math.sin(math.radians(a))]
-        _geom(body, mujoco.mjtGeom.mjGEOM_BOX, (0.82, 0.82, 0.86, 1), size=[0.075, 0.04, 0.004], pos=pos,
-              quat=_euler_quat([(0, a), (1, 2.5)]))
-    for s in (1, -1):                                 # HASI booms
-        _geom(body, mujoco.mjtGeom.mjGEOM_CAPSULE, (0.25, 0.25, 0.25, 1), size=[0.012, 0, 0],
-              fromto=[-0.05, 0.65 * s, 0, -0.05, 1.25 * s, 0])
+    for g in fspec.body("dm").geoms:                  # spin vanes and HASI booms, as the flight model has them
+        if g.classname.name == "vane":
+            _copy_geom(body, m, g.id, VANE_RGBA)
+        elif g.name.startswith("hasi_boom"):
+            _copy_geom(body, m, g.id, BOOM_RGBA)
 
 
-def _build_shield(spec, body):
+def _build_shield(spec, body, flight):
     # 60 deg half-angle sphere-cone, 2.7 m, nose radius 1.25 m; nose 0.42 m ahead of the shield's CoM.
     xn, rn, half = -0.42, 1.25, math.radians(60.0)
     u = np.linspace(0.0, math.pi / 2 - half, 6)
@@ -194,7 +232,7 @@ def _build_shield(spec, body):
           pos=[xn - 0.12, 0, 0], material="glow", name="shock_layer")
 
 
-def _build_cover(spec, body):
+def _build_cover(spec, body, flight):
     v, f = revolve([(-0.45, 1.345), (0.10, 0.85), (0.40, 0.42), (0.45, 0.30), (0.45, 0.0)], two_sided=True)
     _mesh_geom(body, _add_mesh(spec, "cover_shape", v, f), COVER_RGBA)
 
@@ -219,11 +257,18 @@ def _build_canopy(spec, body, name, diameter):
             _mesh_geom(body, mesh, GORE_RGBA[name][parity])
 
 
-def _copy_geoms(body, src):
+def _copy_geom(body, m, gid, rgba):
+    """Geom ``gid`` of the compiled flight model ``m``, in its body frame, coloured ``rgba``."""
+    _geom(body, mujoco.mjtGeom(int(m.geom_type[gid])), rgba, size=list(m.geom_size[gid]), pos=list(m.geom_pos[gid]),
+          quat=list(m.geom_quat[gid]))
+
+
+def _copy_geoms(body, m, name):
     """Primitive visual geoms of a flight-model body the renderer has no dedicated shape for."""
-    for g in src.geoms:
-        if g.type != mujoco.mjtGeom.mjGEOM_MESH and g.group <= 2:
-            _geom(body, g.type, g.rgba, size=list(g.size), pos=list(g.pos), quat=list(g.quat))
+    bid = m.body(name).id
+    for gid in range(m.ngeom):
+        if m.geom_bodyid[gid] == bid and m.geom_type[gid] != mujoco.mjtGeom.mjGEOM_MESH and m.geom_group[gid] <= 2:
+            _copy_geom(body, m, gid, m.geom_rgba[gid])
 
 
 BUILDERS = {"dm": _build_dm, "shield": _build_shield, "cover": _build_cover}
@@ -231,12 +276,12 @@ BUILDERS = {"dm": _build_dm, "shield": _build_shield, "cover": _build_cover}
 
 def flight_bodies(model_path=MODEL_PATH) -> dict:
     """Free bodies of the flight model with their stowed pose relative to the DM: name -> (pos, quat)."""
-    spec = mujoco.MjSpec.from_file(str(model_path))
+    _, m = _compiled(model_path)
     out = {}
-    for b in spec.worldbody.bodies:
-        if b.mocap or not any(j.type == mujoco.mjtJoint.mjJNT_FREE for j in b.joints):
-            continue
-        out[b.name] = (np.array(b.pos, float), np.array(b.quat, float))
+    for j in range(m.njnt):
+        if m.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE:
+            b = m.jnt_bodyid[j]
+            out[m.body(b).name] = (m.body_pos[b].copy(), m.body_quat[b].copy())
     dm = out.get("dm", (np.zeros(3), None))[0]
     return {k: (p - dm, q) for k, (p, q) in out.items()}
 
@@ -294,7 +339,8 @@ def _site(spec, seed=2005):
 
 def build_scene(width: int, height: int, model_path=MODEL_PATH) -> mujoco.MjModel:
     """Compile the render scene for an offscreen buffer of ``width`` x ``height`` pixels."""
-    flight = mujoco.MjSpec.from_file(str(model_path))
+    flight = _compiled(model_path)
+    rig = flight_rig(model_path)
     spec = mujoco.MjSpec()
     spec.compiler.degree = True
     vis = spec.visual
@@ -320,11 +366,11 @@ def build_scene(width: int, height: int, model_path=MODEL_PATH) -> mujoco.MjMode
         body.name = name
         body.mocap = True
         if name in BUILDERS:
-            BUILDERS[name](spec, body)
-        elif name in CANOPY_DIAMETER_M:
-            _build_canopy(spec, body, name, CANOPY_DIAMETER_M[name])
+            BUILDERS[name](spec, body, flight)
+        elif name in rig.canopy_diameter_m:
+            _build_canopy(spec, body, name, rig.canopy_diameter_m[name])
         else:
-            _copy_geoms(body, flight.body(name))
+            _copy_geoms(body, flight[1], name)
     _site(spec)
     model = spec.compile()
     model.stat.extent = 10.0

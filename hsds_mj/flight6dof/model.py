@@ -216,6 +216,8 @@ class FlightModel:
         m = self.model
         self.data = mujoco.MjData(m)
         self.body_id = {n: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, n) for n in BODIES + ("ground",)}
+        if [int(m.jnt_qposadr[m.body_jntadr[self.body_id[n]]]) for n in BODIES] != list(range(0, 7 * len(BODIES), 7)):
+            raise RuntimeError(f"{MODEL_PATH.name}: the free bodies are not in the order {BODIES} (the callback's)")
         self.eq_id = {n: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_EQUALITY, n) for n in WELDS}
         self.tendon_id = {n[0]: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_TENDON, n[0]) for n in LINES}
         self.site_id = {n: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, n) for n in

@@ -21,7 +21,8 @@ from hsds_mj import cli, pipeline
 from hsds_mj.errors import InputError
 from hsds_mj.io.files import MARKER, write_atomic, write_folder
 from hsds_mj.scenario import default_scenario_path, load_scenario, scenario_with
-from hsds_mj.scenario.loader import dump_toml, scenario_to_dict
+from hsds_mj.io.toml import dumps_toml
+from hsds_mj.scenario.loader import scenario_to_dict
 from hsds_mj.sensing.spec import DEFAULT_SPEC_DIR
 
 NOT_WRITABLE = "/sys/hsds-mj-test/out"
@@ -77,7 +78,7 @@ def hsds(tmp_path, capsys, monkeypatch):
 def _scenario_file(tmp_path, name="sc.toml", **overrides) -> Path:
     sc = scenario_with(load_scenario(), **overrides) if overrides else load_scenario()
     path = tmp_path / name
-    path.write_text(dump_toml(scenario_to_dict(sc)), encoding="utf-8")
+    path.write_text(dumps_toml(scenario_to_dict(sc)), encoding="utf-8")
     return path
 
 

@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 from hsds_mj.errors import InputError
+from hsds_mj.io.toml import dumps_toml
 from hsds_mj.scenario import default_scenario_path, load_scenario, scenario_to_dict, scenario_with
-from hsds_mj.scenario.loader import REQUIRED_KEYS, RULES, SECTIONS, dump_toml
+from hsds_mj.scenario.loader import REQUIRED_KEYS, RULES, SECTIONS
 from hsds_mj.scenario.schema import Entry, Info, Scenario
 
 DOCS = Path(__file__).resolve().parent.parent / "docs" / "scenario.md"
@@ -43,7 +44,7 @@ def _expect_error(path, key, value):
 
 def _minimal_text():
     entry = {k: v for k, v in _default_dict()["entry"].items() if f"entry.{k}" in REQUIRED_KEYS}
-    return dump_toml({"scenario": {"name": "minimal"}, "entry": entry})
+    return dumps_toml({"scenario": {"name": "minimal"}, "entry": entry})
 
 
 def _fpa_sigma_deg(s: Scenario) -> float:
@@ -93,7 +94,7 @@ def test_default_covariance_gives_the_facts_fpa_sigma():
 def test_round_trip_of_the_default(tmp_path):
     s = load_scenario()
     d = scenario_to_dict(s)
-    text = dump_toml(d)
+    text = dumps_toml(d)
     assert tomllib.loads(text) == d
     path = _write(tmp_path, text, "copy.toml")
     assert load_scenario(path) == dataclasses.replace(s, source=str(path))
@@ -106,17 +107,17 @@ def test_round_trip_of_awkward_values(tmp_path):
     _with(d, "uncertainty.entry_covariance", cov)
     _with(d, "uncertainty.entry_covariance_frame", "eme2000")
     _with(d, "entry.longitude_deg", -10.0)
-    s = load_scenario(_write(tmp_path, dump_toml(d), "a.toml"))
+    s = load_scenario(_write(tmp_path, dumps_toml(d), "a.toml"))
     assert s.info.description == d["scenario"]["description"]
     assert s.entry.longitude_deg == 350.0
     assert s.uncertainty.entry_covariance == tuple(tuple(r) for r in cov)
-    again = _write(tmp_path, dump_toml(scenario_to_dict(s)), "b.toml")
+    again = _write(tmp_path, dumps_toml(scenario_to_dict(s)), "b.toml")
     assert load_scenario(again) == dataclasses.replace(s, source=str(again))
 
 
-def test_dump_toml_escapes_strings_and_keys():
+def test_dumps_toml_escapes_strings_and_keys():
     d = {"top": 1, "t": {"s": "\x00\x1f\x7f\"\\\r\f\b", "odd key": True, "m": [[1, 2.5], [-3.0, 1e-300]]}}
-    assert tomllib.loads(dump_toml(d)) == d
+    assert tomllib.loads(dumps_toml(d)) == d
 
 
 def test_minimal_file_takes_the_dataclass_defaults(tmp_path):
@@ -130,7 +131,7 @@ def test_minimal_file_takes_the_dataclass_defaults(tmp_path):
 def test_ints_become_floats_and_lists_become_tuples(tmp_path):
     d = _with(_default_dict(), "entry.speed_m_s", 6000)
     _with(d, "uncertainty.entry_covariance", np.diag([4, 4, 4, 1, 1, 1]).tolist())
-    s = load_scenario(_write(tmp_path, dump_toml(d), "ints.toml"))
+    s = load_scenario(_write(tmp_path, dumps_toml(d), "ints.toml"))
     assert type(s.entry.speed_m_s) is float
     assert all(type(x) is float for row in s.uncertainty.entry_covariance for x in row)
     assert isinstance(s.uncertainty.atmosphere_models, tuple)
@@ -138,7 +139,7 @@ def test_ints_become_floats_and_lists_become_tuples(tmp_path):
 
 @pytest.mark.parametrize("lon, expected", [(360.0, 0.0), (-360.0, 0.0), (-1e-20, 0.0), (-90.0, 270.0), (192.5, 192.5)])
 def test_longitude_is_normalised(tmp_path, lon, expected):
-    s = load_scenario(_write(tmp_path, dump_toml(_with(_default_dict(), "entry.longitude_deg", lon))))
+    s = load_scenario(_write(tmp_path, dumps_toml(_with(_default_dict(), "entry.longitude_deg", lon))))
     assert s.entry.longitude_deg == expected and math.copysign(1.0, s.entry.longitude_deg) == 1.0
 
 
@@ -211,7 +212,7 @@ BAD_VALUES = [
 
 @pytest.mark.parametrize("key, value", BAD_VALUES, ids=[f"{k}={v!r}"[:60] for k, v in BAD_VALUES])
 def test_bad_value_names_file_key_and_value(tmp_path, key, value):
-    path = _write(tmp_path, dump_toml(_with(_default_dict(), key, value)))
+    path = _write(tmp_path, dumps_toml(_with(_default_dict(), key, value)))
     _expect_error(path, key, value)
 
 
@@ -226,32 +227,32 @@ def test_missing_required_key(tmp_path, key):
     d = _default_dict()
     section, name = key.split(".")
     del d[section][name]
-    err = _expect_error(_write(tmp_path, dump_toml(d)), key, "<missing>")
+    err = _expect_error(_write(tmp_path, dumps_toml(d)), key, "<missing>")
     assert err.allowed.startswith("required")
 
 
 def test_missing_entry_section(tmp_path):
     d = _default_dict()
     del d["entry"]
-    _expect_error(_write(tmp_path, dump_toml(d)), "entry.epoch_utc", "<missing>")
+    _expect_error(_write(tmp_path, dumps_toml(d)), "entry.epoch_utc", "<missing>")
 
 
 def test_unknown_key_lists_the_known_ones(tmp_path):
-    err = _expect_error(_write(tmp_path, dump_toml(_with(_default_dict(), "entry.fpa", -65.4))), "entry.fpa", -65.4)
+    err = _expect_error(_write(tmp_path, dumps_toml(_with(_default_dict(), "entry.fpa", -65.4))), "entry.fpa", -65.4)
     assert "fpa_deg" in err.allowed and "azimuth_deg" in err.allowed
 
 
 def test_unknown_section_lists_the_known_ones(tmp_path):
     d = _default_dict()
     d["entri"] = {"fpa_deg": -65.4}
-    err = _expect_error(_write(tmp_path, dump_toml(d)), "entri", {"fpa_deg": -65.4})
+    err = _expect_error(_write(tmp_path, dumps_toml(d)), "entri", {"fpa_deg": -65.4})
     assert all(name in err.allowed for name in SECTIONS)
 
 
 def test_section_that_is_not_a_table(tmp_path):
     d = _default_dict()
     del d["winds"]
-    _expect_error(_write(tmp_path, "winds = 3\n" + dump_toml(d)), "winds", 3)
+    _expect_error(_write(tmp_path, "winds = 3\n" + dumps_toml(d)), "winds", 3)
 
 
 def test_missing_file(tmp_path):
@@ -285,10 +286,10 @@ def test_relative_paths_resolve_from_the_scenario_folder(tmp_path):
     (tmp_path / "cfg" / "specs").mkdir()
     d = _with(_default_dict(), "surface.presets_file", "soils.toml")
     _with(d, "sensors.spec_dir", "specs")
-    s = load_scenario(_write(tmp_path / "cfg", dump_toml(d), "s.toml"))
+    s = load_scenario(_write(tmp_path / "cfg", dumps_toml(d), "s.toml"))
     assert s.surface.presets_file == str((tmp_path / "cfg" / "soils.toml").resolve())
     assert s.sensors.spec_dir == str((tmp_path / "cfg" / "specs").resolve())
-    _expect_error(_write(tmp_path, dump_toml(d), "elsewhere.toml"), "surface.presets_file", "soils.toml")
+    _expect_error(_write(tmp_path, dumps_toml(d), "elsewhere.toml"), "surface.presets_file", "soils.toml")
 
 
 def test_scenario_with_overrides_and_validates():
@@ -320,11 +321,10 @@ def test_every_schema_field_has_a_rule_and_a_doc_entry():
 
 
 def test_surface_params_table_round_trips_and_rejects_unknown_names(tmp_path):
-    from hsds_mj.scenario.loader import dump_toml
     s = scenario_with(load_scenario(), **{"surface.params": {"deep_strength_pa": 2.0e4}})
     assert s.surface.params == (("deep_strength_pa", 2.0e4),)
     p = tmp_path / "s.toml"
-    p.write_text(dump_toml(scenario_to_dict(s)))
+    p.write_text(dumps_toml(scenario_to_dict(s)))
     assert load_scenario(p) == s
     with pytest.raises(InputError) as info:
         scenario_with(s, **{"surface.params": {"cohesion": 1.0}})

@@ -11,7 +11,8 @@ from hsds_mj.physics.canopy import canopy_drag_area_m2, wake_factor
 from hsds_mj.scenario import load_scenario, scenario_with
 from hsds_mj.trajectory import eom
 from hsds_mj.trajectory import three_dof as td
-from hsds_mj.trajectory.result import EVENT_ORDER, TRUTH_COLUMNS
+from hsds_mj.sequence import EVENT_NAMES
+from hsds_mj.trajectory.result import TRUTH_COLUMNS
 from hsds_mj.trajectory.setup import build_environment
 from hsds_mj.vehicle.configuration import disk_area_m2
 
@@ -143,7 +144,7 @@ def test_halving_tolerance_moves_impact_by_less_than_a_tenth_of_a_second(default
 
 def test_events_in_order_and_at_their_timer_offsets(default_flight):
     ev = default_flight.events
-    assert list(ev["event"]) == list(EVENT_ORDER)
+    assert list(ev["event"]) == list(EVENT_NAMES)
     assert np.all(np.diff(ev["et_s"]) > 0)
     e = load_scenario().events
     t = dict(zip(ev["event"], ev["time_from_t0_s"]))

@@ -9,7 +9,8 @@ import numpy as np
 from .. import __version__
 from ..io.dataset import _json_bytes
 from ..io.files import write_folder
-from ..scenario.loader import dump_toml, scenario_to_dict
+from ..io.toml import dumps_toml
+from ..scenario.loader import scenario_to_dict
 
 SCENARIO_FILE, FIT_FILE, PLOT_FILE = "calibrated.toml", "fit.json", "residuals.png"
 
@@ -52,19 +53,10 @@ def header_lines(result) -> list[str]:
 
 
 def calibrated_toml(result) -> str:
-    """The calibrated scenario as TOML (the loader's writer), headed by the calibration record; each
+    """The calibrated scenario as TOML (the loader's layout), headed by the calibration record; each
     fitted key carries '± sigma, calibrated to FILE' as a trailing comment."""
-    fitted = {k: (v, s) for k, v, s in zip(result.keys, result.values, result.sigma)}
-    body, section = [], ""
-    for line in dump_toml(scenario_to_dict(result.scenario)).splitlines():
-        if line.startswith("["):
-            section = line.strip("[]")
-        key = f"{section}.{line.partition(' = ')[0]}"
-        if " = " in line and key in fitted:
-            line += f"  # ± {fitted[key][1]:.3g}, calibrated to {result.calibrated_to}"
-        body.append(line)
-    head = [f"# {line}".rstrip() for line in header_lines(result)]
-    return "\n".join(head + [""] + body) + "\n"
+    notes = {k: f"± {s:.3g}, calibrated to {result.calibrated_to}" for k, s in zip(result.keys, result.sigma)}
+    return dumps_toml(scenario_to_dict(result.scenario), header_lines(result) + [""], notes)
 
 
 def fit_record(result) -> dict:

@@ -31,7 +31,8 @@ from hsds_mj.io.files import check_input_file, check_name, inside, write_folder
 from hsds_mj.io.mission_format import read_dat, write_dat
 from hsds_mj.progress import Stages
 from hsds_mj.scenario.loader import scenario_to_dict
-from hsds_mj.sensing.spec import EVENT_NAMES, load_sensor_specs
+from hsds_mj.sensing.spec import load_sensor_specs
+from hsds_mj.sequence import EVENT_CODES
 
 EVENT_FILE = "EVENTS"
 FORMAT = "hsds-mj dataset 1"
@@ -125,16 +126,15 @@ def sha256_file(path: Path) -> str:
 
 
 def _event_frame(events: pd.DataFrame) -> pd.DataFrame:
-    codes = {name: i + 1 for i, name in enumerate(EVENT_NAMES)}
-    known = events[events["event"].isin(codes)].sort_values("et_s", kind="stable")
+    known = events[events["event"].isin(EVENT_CODES)].sort_values("et_s", kind="stable")
     return pd.DataFrame({"et_s": known["et_s"].to_numpy(float), "value": known["altitude_m"].to_numpy(float) / 1e3,
-                         "sigma": 0.0, "flag1": known["event"].map(codes).to_numpy(np.int64), "flag2": 0})
+                         "sigma": 0.0, "flag1": known["event"].map(EVENT_CODES).to_numpy(np.int64), "flag2": 0})
 
 
 def _event_header(truth: pd.DataFrame) -> dict:
     header = {"unit": "km", "instrument": "PST",
               "sensor_model": "events timeline and initial conditions (SEED Table 5)",
-              "flag1": "event: " + ", ".join(f"{i + 1} = {n}" for i, n in enumerate(EVENT_NAMES)),
+              "flag1": "event: " + ", ".join(f"{c} = {n}" for n, c in EVENT_CODES.items()),
               "flag2": "0", "description": "event epochs (ET) with the altitude above the local surface [km]"}
     cols = ("x_eme2000_m", "y_eme2000_m", "z_eme2000_m", "vx_eme2000_m_s", "vy_eme2000_m_s", "vz_eme2000_m_s")
     if len(truth) and all(c in truth for c in cols):

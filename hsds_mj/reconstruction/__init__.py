@@ -16,6 +16,7 @@ from ..environment.atmosphere import gas
 from ..errors import InputError
 from ..io.dataset import read_dataset
 from ..scenario import load_scenario, scenario_with
+from ..sequence import PHASE_START, Phase
 from ..trajectory.setup import flight_frames
 from . import descent, entry, merge
 
@@ -40,10 +41,11 @@ HANDOVER_SPEED_SIGMA_M_S = 5.0
 #: kilometres off (the first fusion sits ~17 km low at the top on the default dataset); the second settles.
 MAX_MERGE_PASSES = 4
 MERGE_TOLERANCE = np.array([10.0, 10.0, 10.0, 0.01, 0.01, 0.01])
-#: Events that change the canopy configuration (a new ballistic factor after each) and events whose
-#: transients the drag law does not follow (the measured deceleration is used within EVENT_WINDOW_S).
-CONFIG_EVENTS = ("front_shield_release", "main_release")
-MASK_EVENTS = ("front_shield_release", "main_release", "stabiliser_inflated")
+#: Events that change the configuration in the descent arc (the starts of the phases after the main's
+#: with the shield: a new ballistic factor after each) and events whose transients the drag law does not
+#: follow (those and the stabiliser's inflation: the measured deceleration is used within EVENT_WINDOW_S).
+CONFIG_EVENTS = (PHASE_START[Phase.MAIN_NO_SHIELD], PHASE_START[Phase.STABILISER])
+MASK_EVENTS = CONFIG_EVENTS + ("stabiliser_inflated",)
 #: Descent deceleration: a sensor sample weighing under this fraction of the best at its epoch is left
 #: out (E: the X piezo under the canopy, 1/120 of the servo's weight, improves the sigma by 0.4 % but its
 #: 50 mg resolution, a third of the deceleration, is undithered in a noise-free file: a bias, measured

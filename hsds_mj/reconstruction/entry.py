@@ -20,7 +20,7 @@ from ..environment.atmosphere import gas
 from ..environment.frames import bodyfixed_to_latlonalt
 from ..environment.gravity import gravity_accel_xyz
 from ..scenario.schema import Scenario
-from ..sensing.spec import EVENT_NAMES
+from ..sequence import EVENT_BY_CODE
 from ..trajectory.setup import FlightEnvironment, entry_state_q
 
 #: CASU saturates at 10 g0 (SEED Fig. 1, FACTS §6); samples within one resolution step of it are dropped.
@@ -36,8 +36,8 @@ def event_epochs(ds) -> dict:
     """Event name -> ET [s] from the event file (data/EVENTS.DAT), else from events.csv."""
     if ds.event_file is not None:
         frame = ds.event_file[1]
-        return {EVENT_NAMES[int(c) - 1]: float(t) for c, t in zip(frame["flag1"], frame["et_s"])
-                if 1 <= int(c) <= len(EVENT_NAMES)}
+        return {EVENT_BY_CODE[int(c)]: float(t) for c, t in zip(frame["flag1"], frame["et_s"])
+                if int(c) in EVENT_BY_CODE}
     return dict(zip(ds.events["event"], ds.events["et_s"].astype(float)))
 
 

@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
+from ..sequence import EVENTS, Phase
 
 CAMERAS = ("chase", "side", "ground")
 MAX_FPS = 240.0
@@ -34,12 +35,7 @@ SMOOTHING_S = 0.6                     # camera time constant, video seconds
 CAPTION_S = 2.5                       # event captions stay this long, video seconds
 ORBIT_DEG_S = 4.0                     # slow orbit of the chase camera, per video second
 LINES_PER_CANOPY = 12
-EVENT_LABELS = {"entry_interface": "Entry interface, 1270 km", "peak_deceleration": "Peak deceleration",
-                "s0": "S0: deceleration below 10 m/s²", "t0": "T0: pilot chute mortar fires",
-                "pilot_inflated": "Pilot chute inflated", "back_cover_release": "Back cover released",
-                "main_inflated": "Main parachute inflated", "front_shield_release": "Front shield released",
-                "main_release": "Main parachute released", "stabiliser_inflated": "Stabiliser inflated",
-                "impact_mode_armed": "Impact mode armed, 1 km", "impact": "Impact", "end": "At rest on Titan"}
+EVENT_LABELS = {e.name: e.caption for e in EVENTS}
 
 
 class RenderUnavailable(RuntimeError):
@@ -143,7 +139,7 @@ class CameraRig:
         dist = max(7.0, 0.8 * extent / math.tan(math.radians(fovy / 2)))
         if self.kind == "chase":
             az = self.heading + 130.0 + ORBIT_DEG_S * self.frame / self.fps
-            el = -35.0 if state.phase == "entry" else -14.0
+            el = -35.0 if state.phase == Phase.ENTRY.label else -14.0
         elif self.kind == "side":
             az, el = self.heading + 90.0, -4.0
         else:

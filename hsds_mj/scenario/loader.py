@@ -5,7 +5,6 @@ import dataclasses
 import math
 import numbers
 import re
-import tomllib
 from datetime import datetime
 from pathlib import Path
 
@@ -15,13 +14,14 @@ from hsds_mj.environment.atmosphere import ATMOSPHERE_MODELS
 from hsds_mj.environment.rotation import MODELS as ROTATION_MODEL_TABLE
 from hsds_mj.environment.winds import WIND_MODELS
 from hsds_mj.errors import InputError
-from hsds_mj.io.files import check_input_file
+from hsds_mj.io.toml import read_toml
 from hsds_mj.surface.presets import PRESET_NAMES
 from hsds_mj.surface.soil import SoilParams
 from hsds_mj.vehicle.aero import DATA_DIR as AERO_DATA_DIR
 from hsds_mj.scenario.schema import (
     Atmosphere, Entry, Events, Info, Scenario, Sensors, Simulation, Surface, Uncertainty, Vehicle, Winds,
 )
+from hsds_mj.sequence import T0_TIMERS
 
 ROTATION_MODELS = tuple(ROTATION_MODEL_TABLE)
 SURFACE_PRESETS = PRESET_NAMES
@@ -50,9 +50,8 @@ REQUIRED_KEYS = ("scenario.name",) + tuple(
     if f.name not in ("aoa_deg", "spin_rpm", "rotation_model")
 )
 
-#: The events timers (s after T0) in flight order; each must exceed the one before.
-EVENT_TIMERS = ("pilot_inflated_s", "back_cover_release_s", "main_inflated_s", "front_shield_release_s",
-                "main_release_s", "stabiliser_inflated_s")
+#: The events timers (s after T0) in flight order (hsds_mj.sequence); each must exceed the one before.
+EVENT_TIMERS = tuple(t.key for t in T0_TIMERS)
 #: The vehicle masses, heaviest (entry) first; each must exceed the next.
 MASS_ORDER = ("mass_entry_kg", "mass_after_back_cover_kg", "mass_after_front_shield_kg",
               "mass_under_stabiliser_kg")
@@ -294,12 +293,7 @@ RULES = {
     "vehicle.canopy_oscillation_deg": _Num(0.0, 45.0, "deg"),
     "events.s0_decel_threshold_m_s2": _Num(0.0, 1000.0, "m/s2", lo_open=True),
     "events.t0_delay_s": _Num(0.0, 600.0, "s"),
-    "events.pilot_inflated_s": _timer(),
-    "events.back_cover_release_s": _timer(),
-    "events.main_inflated_s": _timer(),
-    "events.front_shield_release_s": _timer(),
-    "events.main_release_s": _timer(),
-    "events.stabiliser_inflated_s": _timer(),
+    **{f"events.{key}": _timer() for key in EVENT_TIMERS},
     "events.impact_mode_altitude_m": _Num(0.0, 100.0e3, "m"),
     "events.end_after_impact_s": _Num(0.0, 3600.0, "s"),
     "atmosphere.model": _Choice(ATMOSPHERE_MODELS),
@@ -376,16 +370,8 @@ def default_scenario_path() -> Path:
 def load_scenario(path: str | Path | None = None) -> Scenario:
     """Read and validate a scenario TOML file (None: the packaged default)."""
     p = Path(default_scenario_path() if path is None else path).expanduser()
-    try:
-        p = p.resolve()
-    except (OSError, RuntimeError) as exc:
-        raise InputError(p, "<file>", str(exc), "a readable UTF-8 TOML scenario file") from None
-    check_input_file(p)
-    try:
-        with open(p, "rb") as fh:
-            data = tomllib.load(fh)
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
-        raise InputError(p, "<file>", str(exc), "a readable UTF-8 TOML scenario file") from None
+    data = read_toml(p, "scenario file")
+    p = p.resolve()
     return _build(data, str(p), p.parent)
 
 
@@ -421,57 +407,6 @@ def real_range(key: str):
     if not isinstance(rule, _Num) or rule.integer:
         return None
     return rule.lo, rule.hi, rule.lo_open, rule.hi_open
-
-
-def dump_toml(d: dict) -> str:
-    """TOML text for a dict of scalars and flat tables of scalars / (nested) lists."""
-    scalars = [f"{_toml_key(k)} = {_toml_value(v)}" for k, v in d.items() if not isinstance(v, dict)]
-    lines = scalars + ([""] if scalars else [])
-    for name, table in ((k, v) for k, v in d.items() if isinstance(v, dict)):
-        lines.append(f"[{_toml_key(name)}]")
-        lines += [f"{_toml_key(k)} = {_toml_value(v)}" for k, v in table.items() if not isinstance(v, dict)]
-        lines.append("")
-        for sub, subtable in ((k, v) for k, v in table.items() if isinstance(v, dict)):
-            lines.append(f"[{_toml_key(name)}.{_toml_key(sub)}]")
-            lines += [f"{_toml_key(k)} = {_toml_value(v)}" for k, v in subtable.items()]
-            lines.append("")
-    return "\n".join(lines)
-
-
-def _toml_key(k: str) -> str:
-    return k if re.fullmatch(r"[A-Za-z0-9_-]+", k) else _toml_string(k)
-
-
-def _toml_string(s: str) -> str:
-    escapes = {'"': '\\"', "\\": "\\\\", "\b": "\\b", "\t": "\\t", "\n": "\\n", "\f": "\\f", "\r": "\\r"}
-    out = []
-    for ch in s:
-        if ch in escapes:
-            out.append(escapes[ch])
-        elif ord(ch) < 0x20 or ord(ch) == 0x7F:
-            out.append(f"\\u{ord(ch):04X}")
-        else:
-            out.append(ch)
-    return '"' + "".join(out) + '"'
-
-
-def _toml_value(v) -> str:
-    if isinstance(v, (bool, np.bool_)):
-        return "true" if v else "false"
-    if isinstance(v, numbers.Integral):
-        return str(int(v))
-    if isinstance(v, numbers.Real):
-        v = float(v)
-        if math.isnan(v):
-            return "nan"
-        return repr(v) if math.isfinite(v) else ("inf" if v > 0 else "-inf")
-    if isinstance(v, str):
-        return _toml_string(v)
-    if isinstance(v, (list, tuple)):
-        if any(isinstance(x, (list, tuple)) for x in v):
-            return "[\n" + "".join(f"    {_toml_value(x)},\n" for x in v) + "]"
-        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
-    raise TypeError(f"no TOML form for {type(v).__name__}")
 
 
 def _build(data: dict, file: str, base_dir: Path) -> Scenario:

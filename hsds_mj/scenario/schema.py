@@ -64,7 +64,8 @@ class Vehicle:
 
 @dataclass(frozen=True)
 class Events:
-    """On-board event logic (FACTS §2b, §3, S3; SEED for the 1 km impact mode)."""
+    """On-board event logic (FACTS §2b, §3, S3; SEED for the 1 km impact mode). The ``_s`` keys are the
+    delays of :data:`hsds_mj.sequence.TIMERS` (which event each fires, after which)."""
 
     s0_decel_threshold_m_s2: float = 10.0
     t0_delay_s: float = 6.375

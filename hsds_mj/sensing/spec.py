@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import math
 import numbers
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -17,18 +16,14 @@ import numpy as np
 
 from hsds_mj.constants import G0_M_S2
 from hsds_mj.errors import InputError
-from hsds_mj.io.files import check_input_file, check_name
+from hsds_mj.io.files import check_name
+from hsds_mj.io.toml import read_toml
 from hsds_mj.sensing.truth_at_sensor import QUANTITIES, TRUTH_VARIABLES
 from ..flight6dof.model import SENSOR_SITES
+from ..sequence import EVENT_NAMES, PHASE_NAMES
 
 #: The packaged specs: hsds_mj/sensors -> ../sensors (one TOML file per instrument).
 DEFAULT_SPEC_DIR = Path(__file__).resolve().parents[1] / "sensors"
-
-#: Event names of events.csv, in flight order (shared/reference/interface_contract.md).
-EVENT_NAMES = ("entry_interface", "peak_deceleration", "s0", "t0", "pilot_inflated", "back_cover_release",
-               "main_inflated", "front_shield_release", "main_release", "stabiliser_inflated",
-               "impact_mode_armed", "impact", "end")
-PHASE_NAMES = ("entry", "pilot", "main", "main_no_shield", "stabiliser", "surface")
 
 #: unit -> (dimension, factor to SI).
 UNITS = {
@@ -433,12 +428,7 @@ def load_sensor_specs(spec_dir=None) -> dict[str, SensorSpec]:
         raise InputError(directory, "spec_dir", str(directory), "a folder holding sensor *.toml files")
     raw, packets = {}, {}
     for file in files:
-        try:
-            doc = tomllib.loads(check_input_file(file).read_text(encoding="utf-8"))
-        except tomllib.TOMLDecodeError as exc:
-            raise InputError(file, "<toml>", str(exc), "valid TOML") from None
-        except (OSError, UnicodeDecodeError) as exc:
-            raise InputError(file, "<file>", str(exc), "a readable UTF-8 TOML sensor spec") from None
+        doc = read_toml(file, "sensor spec")
         _Reader(file, "<top>", doc, ("packets", "parameters"))
         for section in ("packets", "parameters"):
             _Reader(file, section, doc.get(section, {}), tuple(doc.get(section, {})))

@@ -3,13 +3,12 @@ with each preset's expected ranges and the recipe of its calibration (docs/surfa
 from __future__ import annotations
 
 import re
-import tomllib
 from dataclasses import fields
 from pathlib import Path
 
 from hsds_mj.constants import G0_M_S2
 from hsds_mj.errors import InputError
-from hsds_mj.io.files import check_input_file
+from hsds_mj.io.toml import read_toml
 from hsds_mj.surface.soil import FITTABLE, SoilParams
 
 #: The packaged presets file.
@@ -42,12 +41,7 @@ def _only(file, table: dict, allowed, where: str):
 def _read(path=None) -> tuple[Path, dict]:
     """Parse and validate a presets file; returns (path, {reference, presets, ranges, calibration})."""
     path = PRESETS_FILE if path is None or str(path) == "" else Path(path)
-    try:
-        raw = tomllib.loads(check_input_file(path).read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(path, "<file>", str(path), f"a readable UTF-8 surface presets TOML file ({exc})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise InputError(path, "<toml>", str(exc), "valid TOML") from None
+    raw = read_toml(path, "surface presets file")
     _only(path, raw, ("reference", "presets"), "")
     ref = raw.get("reference")
     if not isinstance(ref, dict):

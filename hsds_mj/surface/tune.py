@@ -17,6 +17,7 @@ from scipy.optimize import least_squares
 
 from hsds_mj.constants import G0_M_S2
 from hsds_mj.errors import InputError
+from hsds_mj.io.toml import dumps_toml
 from hsds_mj.surface.presets import DEFAULT_PRESET, load_surface_presets, reference_conditions
 from hsds_mj.surface.soil import ARRAY_FIELDS, FITTABLE, SoilParams, as_param_matrix, simulate_impact
 
@@ -340,28 +341,21 @@ def fit_to_ranges(base: SoilParams, ranges: dict, fit, targets=RANGE_METRICS, ma
     return params, simulate_impact(mass_kg, speed_m_s, params, gravity_m_s2, duration_s=duration_s)
 
 
-def _toml_value(v):
-    if isinstance(v, str):
-        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
-    return repr(float(v))
-
-
 def write_params_toml(result: TuneResult, path) -> Path:
     """Write a scenario-ready ``[surface]`` section and a ``[surface.params]`` table (every law field)."""
     path = Path(path)
-    lines = ["# Impact parameters fitted by hsds_mj.surface.tune_impact",
-             f"# mass {result.mass_kg} kg, impact speed {result.speed_m_s} m/s, residual RMS "
-             f"{result.residual_rms_m_s2:.4g} m/s^2, converged: {result.success}",
-             "[surface]", f"preset = {_toml_value(result.surface)}", "", "[surface.params]"]
+    params, notes = {}, {}
     for f in fields(result.params):
         value = getattr(result.params, f.name)
+        params[f.name] = value if isinstance(value, str) else float(value)
         fitted = [nm for nm in result.names if f.name in nm.split("=")]
-        note = ""
         if fitted:
             nm = fitted[0]
-            note = f"  # fitted: +- {result.std_errors[nm]:.3g} ({result.status[nm]})"
-        lines.append(f"{f.name} = {_toml_value(value)}{note}")
-    path.write_text("\n".join(lines) + "\n")
+            notes[f"surface.params.{f.name}"] = f"fitted: +- {result.std_errors[nm]:.3g} ({result.status[nm]})"
+    header = ["Impact parameters fitted by hsds_mj.surface.tune_impact",
+              f"mass {result.mass_kg} kg, impact speed {result.speed_m_s} m/s, residual RMS "
+              f"{result.residual_rms_m_s2:.4g} m/s^2, converged: {result.success}"]
+    path.write_text(dumps_toml({"surface": {"preset": result.surface, "params": params}}, header, notes))
     return path
 
 

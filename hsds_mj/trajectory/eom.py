@@ -16,7 +16,10 @@ from ..constants import J2_TITAN, J3_TITAN, R_TITAN_M
 from ..physics.ablation import ablation_rate_kg_s
 from ..physics.air import air_at, wind_at
 from ..physics.gravity import gravity_accel_xyz
+from ..sequence import Phase
 from ..vehicle.configuration import phase_areas
+
+ENTRY, SURFACE = int(Phase.ENTRY), int(Phase.SURFACE)     # phase indices, compile-time constants
 
 P_OMEGA = 0        # Titan rotation rate [rad/s] (the air co-rotates)
 P_LREF = 1         # entry reference length [m] (Knudsen number)
@@ -96,7 +99,7 @@ def rhs(t, y, phase, p, air, vt, out):
         gx = gy = gz = 0.0
     out[0], out[1], out[2] = y[3], y[4], y[5]
     out[3], out[4], out[5] = gx + s[9], gy + s[10], gz + s[11]
-    out[6] = ablation_rate_kg_s(p[P_SIGMA], s[7] * s[8], s[4]) if phase == 0 else 0.0
+    out[6] = ablation_rate_kg_s(p[P_SIGMA], s[7] * s[8], s[4]) if phase == ENTRY else 0.0
 
 
 @numba.njit(cache=True)
@@ -138,14 +141,14 @@ def event_value(events, k, t, y, phase, p, air, vt):
 
 @numba.njit(cache=True)
 def row_quantities(t, ys, phases, p, air, vt):
-    """The truth table's dynamic columns (``ROW_COLUMNS``) at times ``t`` and states ``ys`` (n, 7); phase
-    5 (surface) has no Mach, dynamic pressure or sensed acceleration."""
+    """The truth table's dynamic columns (``ROW_COLUMNS``) at times ``t`` and states ``ys`` (n, 7); the
+    surface phase has no Mach, dynamic pressure or sensed acceleration."""
     out = np.empty((t.size, len(ROW_COLUMNS)))
     om = p[P_OMEGA]
     for i in range(t.size):
         y = ys[i]
         s = aero_state(t[i], y, phases[i], p, air, vt)
-        flying = phases[i] < 5
+        flying = phases[i] < SURFACE
         out[i, 0], out[i, 1] = s[0], s[4]
         out[i, 2] = y[3] * s[15] + y[4] * s[16] + y[5] * s[17]
         out[i, 3] = s[5] if flying else 0.0

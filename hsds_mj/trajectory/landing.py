@@ -14,6 +14,7 @@ import pandas as pd
 from ..environment.gravity import gravity_accel_xyz
 from ..constants import R_TITAN_M
 from ..scenario.schema import Scenario
+from ..sequence import Phase
 from ..surface import resolve_surface, simulate_impact
 from ..surface.soil import penetrometer_force
 from .result import FlightResult
@@ -24,7 +25,7 @@ def attach_impact(result: FlightResult, scenario: Scenario, duration_s: float = 
     from the foredome's first contact, so the tip's first 5.6 cm, ~12 ms earlier, are not in it) and the
     summary's impact_peak_decel_m_s2 and penetration_m."""
     tr = result.truth
-    row = tr[(tr["et_s"] <= result.event_et("impact")) & (tr["phase"] != "surface")].iloc[-1]   # touchdown
+    row = tr[(tr["et_s"] <= result.event_et("impact")) & (tr["phase"] != Phase.SURFACE.label)].iloc[-1]   # touchdown
     soil = resolve_surface(scenario.surface.preset, dict(scenario.surface.params),
                            scenario.surface.presets_file or None, scenario.source)
     r = R_TITAN_M + scenario.surface.elevation_m

@@ -6,14 +6,10 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-#: Events in flight order (interface contract).
-EVENT_ORDER = ("entry_interface", "peak_deceleration", "s0", "t0", "pilot_inflated", "back_cover_release",
-               "main_inflated", "front_shield_release", "main_release", "stabiliser_inflated",
-               "impact_mode_armed", "impact", "end")
+from ..sequence import PHASE_START, Phase
 
-#: Flight phases, in order, with the event that starts each.
-PHASES = (("entry", "entry_interface"), ("pilot", "t0"), ("main", "back_cover_release"),
-          ("main_no_shield", "front_shield_release"), ("stabiliser", "main_release"), ("surface", "impact"))
+#: (phase name, the event that starts it) in phase order: the 6-DoF's view of :mod:`hsds_mj.sequence`.
+PHASES = tuple((p.label, PHASE_START[p]) for p in Phase)
 
 #: The truth columns every simulator writes (the contract's first, then extras used by the sensors).
 TRUTH_COLUMNS = (

@@ -25,17 +25,18 @@ from ..environment.frames import bodyfixed_to_latlonalt
 from ..errors import SimulationError
 from ..physics.air import air_columns, wind_columns
 from ..scenario.schema import Scenario
+from ..sequence import EVENT_NAMES, PHASE_NAMES as PHASE_LABELS, T0_TIMERS, TIMER, Phase, phase_after
 from ..vehicle.configuration import DescentVehicle
 from . import eom
 from .dop853 import MAX_EVENTS, coefficients, dense_many, integrate_leg
-from .result import EVENT_ORDER, PHASES, TRUTH_COLUMNS, FlightResult
+from .result import TRUTH_COLUMNS, FlightResult
 from .setup import SKIP_OUT_MARGIN_M, FlightEnvironment, build_environment, entry_state_q, seed_streams, skip_out_error
 
 __all__ = ["R_TITAN_M", "ThreeDof", "entry_model", "entry_state_q", "event_table", "fly_entry", "integrate",
            "simulate_3dof", "summarise", "tabulate"]
 
 DOP853 = coefficients()
-PHASE_NAMES = np.array([name for name, _ in PHASES], dtype=object)
+PHASE_NAMES = np.array(PHASE_LABELS, dtype=object)
 
 
 class ThreeDof:
@@ -84,17 +85,17 @@ class ThreeDof:
 
     def aero_state(self, t, y, phase) -> dict:
         """Air-relative quantities and the aerodynamic acceleration at (t, y)."""
-        s = eom.aero_state(t, np.asarray(y, float), phase, self.p, self.air, self.vt)
+        s = eom.aero_state(t, np.asarray(y, float), int(phase), self.p, self.air, self.vt)
         return dict(h=s[0], rho=s[1], a=s[2], lam=s[3], vrel=s[4], mach=s[5], kn=s[6], q=s[7], cda=s[8],
                     accel=s[9:12], wind=s[12:15], up=s[15:18])
 
     def rhs(self, t, y, phase) -> np.ndarray:
         out = np.empty(7)
-        eom.rhs(t, np.asarray(y, float), phase, self.p, self.air, self.vt, out)
+        eom.rhs(t, np.asarray(y, float), int(phase), self.p, self.air, self.vt, out)
         return out
 
     def sensed_decel(self, t, y, phase) -> float:
-        return eom.sensed_decel(t, np.asarray(y, float), phase, self.p, self.air, self.vt)
+        return eom.sensed_decel(t, np.asarray(y, float), int(phase), self.p, self.air, self.vt)
 
     def altitude(self, y) -> float:
         return eom.altitude(np.asarray(y, float), self.p)
@@ -122,13 +123,13 @@ class Leg:
 
 
 def _solve(model: ThreeDof, phase, t_a, t_b, y, events=eom.EVENTS_NONE) -> Leg:
-    sim = model.sc.simulation
+    sim, phase = model.sc.simulation, int(phase)
     atol = np.array([sim.atol_m] * 3 + [sim.atol_m * 1e-3] * 3 + [1e-9])
     status, ts, hs, ys, fs, tev, counts, nfev = integrate_leg(
         float(t_a), float(t_b), np.array(y, float), phase, events, model.p, model.air, model.vt, sim.rtol, atol,
         *DOP853)
     if status < 0 or not np.all(np.isfinite(ys[-1])):
-        raise SimulationError(ts[-1], PHASES[phase][0], "Required step size is less than spacing between numbers.")
+        raise SimulationError(ts[-1], Phase(phase).label, "Required step size is less than spacing between numbers.")
     t_events = [tev[e, :min(counts[e], MAX_EVENTS)] for e in range(eom.n_events(events))]
     model.nfev += int(nfev)
     return Leg(phase, float(t_a), ts, ys.T, hs, fs, t_events, int(nfev))
@@ -144,7 +145,7 @@ def entry_model(scenario: Scenario, env: FlightEnvironment, aero: bool = True, g
     # refits it to the entry actually flown (the drag also absorbs the potential energy).
     m0 = scenario.vehicle.mass_entry_kg
     model.sigma_abl = 2.0 * math.log(m0 / (m0 - scenario.vehicle.ablation_mass_kg)) / \
-        model.aero_state(0.0, y, 0)["vrel"] ** 2
+        model.aero_state(0.0, y, Phase.ENTRY)["vrel"] ** 2
     return model, y
 
 
@@ -156,7 +157,7 @@ def fly_entry(model: ThreeDof, y, ablation_rtol: float = 1e-4):
     target = math.log(veh.mass_entry_kg / (veh.mass_entry_kg - veh.ablation_mass_kg))
     model.p[eom.P_SKIP_CEILING] = model.altitude(y) + SKIP_OUT_MARGIN_M
     for _ in range(6):
-        sol = _solve(model, 0, 0.0, sim.max_duration_s, y, eom.EVENTS_ENTRY)
+        sol = _solve(model, Phase.ENTRY, 0.0, sim.max_duration_s, y, eom.EVENTS_ENTRY)
         if sol.t_events[2].size:
             raise skip_out_error(model.sc, float(sol.t_events[2][0]))
         got = math.log(y[6] / sol.y[6, -1])
@@ -164,14 +165,14 @@ def fly_entry(model: ThreeDof, y, ablation_rtol: float = 1e-4):
             break
         model.sigma_abl *= target / got
     if sol.t_events[0].size == 0:
-        raise SimulationError(sol.t[-1], "entry", "no s0: the deceleration never fell below "
+        raise SimulationError(sol.t[-1], Phase.ENTRY.label, "no s0: the deceleration never fell below "
                               f"{ev.s0_decel_threshold_m_s2} m/s² after its peak before the surface")
     times = {"entry_interface": 0.0, "s0": float(sol.t_events[0][0])}
     # peak sensed deceleration: coarse scan of the dense output, then Brent refinement
     ts = np.linspace(0.0, times["s0"], 4001)
     dec = eom.row_quantities(ts, sol.at(ts), np.zeros(ts.size, np.int64), model.p, model.air, model.vt)[:, 5]
     i = int(np.argmax(dec))
-    res = minimize_scalar(lambda t: -model.sensed_decel(t, sol.at(t), 0),
+    res = minimize_scalar(lambda t: -model.sensed_decel(t, sol.at(t), Phase.ENTRY),
                           bounds=(ts[max(i - 1, 0)], ts[min(i + 1, len(ts) - 1)]), method="bounded",
                           options={"xatol": 1e-6})
     times["peak_deceleration"] = float(res.x)
@@ -185,17 +186,15 @@ def integrate(scenario: Scenario, env: FlightEnvironment):
     model, y = entry_model(scenario, env)
     sol, times = fly_entry(model, y)
     legs = [sol]
-    model.t0 = times["s0"] + ev.t0_delay_s
+    model.t0 = TIMER["t0"].fire(ev, times)
     times["t0"] = model.t0
 
-    # the timer sequence after t0: one leg between consecutive discontinuities
+    # the deployment sequence after t0: one leg between consecutive timers, in the phase each leaves
     t0 = model.t0
-    marks = [(0, times["s0"], t0)]
-    seq = [(1, 0.0, ev.pilot_inflated_s), (1, ev.pilot_inflated_s, ev.back_cover_release_s),
-           (2, ev.back_cover_release_s, ev.main_inflated_s), (2, ev.main_inflated_s, ev.front_shield_release_s),
-           (3, ev.front_shield_release_s, ev.main_release_s), (4, ev.main_release_s, ev.stabiliser_inflated_s),
-           (4, ev.stabiliser_inflated_s, sim.max_duration_s)]
-    marks += [(p, t0 + a, t0 + b) for p, a, b in seq]
+    marks = [(Phase.ENTRY, times["s0"], t0)]
+    starts = [("t0", 0.0)] + [(t.event, t.delay_s(ev)) for t in T0_TIMERS]
+    ends = [a for _, a in starts[1:]] + [sim.max_duration_s]
+    marks += [(phase_after(name), t0 + a, t0 + b) for (name, a), b in zip(starts, ends)]
     y = sol.y[:, -1]
     for n, (phase, ta, tb) in enumerate(marks):
         s = _solve(model, phase, ta, tb, y, eom.EVENTS_DESCENT)
@@ -205,7 +204,7 @@ def integrate(scenario: Scenario, env: FlightEnvironment):
         if s.t_events[1].size:
             times["impact"] = float(s.t_events[1][0])
             if n < len(marks) - 1:
-                raise SimulationError(times["impact"], PHASES[phase][0],
+                raise SimulationError(times["impact"], Phase(phase).label,
                                       "reached the surface before the stabiliser phase")
             break
         y = s.y[:, -1]
@@ -215,12 +214,9 @@ def integrate(scenario: Scenario, env: FlightEnvironment):
             if fixed is not None:
                 y[6] = fixed
     else:
-        raise SimulationError(marks[-1][2], "stabiliser", "no impact before simulation.max_duration_s")
-    names = {"pilot_inflated": ev.pilot_inflated_s, "back_cover_release": ev.back_cover_release_s,
-             "main_inflated": ev.main_inflated_s, "front_shield_release": ev.front_shield_release_s,
-             "main_release": ev.main_release_s, "stabiliser_inflated": ev.stabiliser_inflated_s}
-    times.update({k: t0 + v for k, v in names.items()})
-    times["end"] = times["impact"] + ev.end_after_impact_s
+        raise SimulationError(marks[-1][2], Phase.STABILISER.label, "no impact before simulation.max_duration_s")
+    times.update({t.event: t0 + t.delay_s(ev) for t in T0_TIMERS})
+    times["end"] = TIMER["end"].fire(ev, times)
     return model, legs, times
 
 
@@ -292,7 +288,7 @@ def event_table(times: dict, truth: pd.DataFrame, env: FlightEnvironment) -> pd.
     """events.csv: each event with its ET, time from t0 and altitude above the local surface."""
     t_rel = truth["et_s"].to_numpy() - env.et0_s
     rows = []
-    for name in EVENT_ORDER:
+    for name in EVENT_NAMES:
         if name in times:
             t = times[name]
             alt = float(np.interp(t, t_rel, truth["altitude_m"].to_numpy()))
@@ -305,7 +301,8 @@ def summarise(truth: pd.DataFrame, events: pd.DataFrame, dof: int, wall_time_s: 
     """The contract's summary.json keys from a truth table and its events."""
     ev = dict(zip(events["event"], events["et_s"]))
     alt = dict(zip(events["event"], events["altitude_m"]))
-    pre = truth[(truth["et_s"] <= ev["impact"]) & (truth["phase"] != "surface")]   # the flight up to touchdown
+    # the flight up to touchdown
+    pre = truth[(truth["et_s"] <= ev["impact"]) & (truth["phase"] != Phase.SURFACE.label)]
     i_pk = int(np.argmin(np.abs(truth["et_s"].to_numpy() - ev["peak_deceleration"])))
     t0_row = truth.iloc[int(np.argmin(np.abs(truth["et_s"].to_numpy() - ev["t0"])))]
     imp = pre.iloc[-1]

@@ -10,12 +10,12 @@ MuJoCo numeric table carry a copy); its methods call those kernels.
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from ..io.toml import read_toml
 from ..physics.entry import entry_coefficients, knudsen_bridge
 from ..physics.tables import grid_interp
 
@@ -83,9 +83,7 @@ class AeroDatabase:
 
 def load_aero_database(name: str = "huygens_aedb") -> AeroDatabase:
     """Read ``data/aero/<name>.toml``."""
-    path = DATA_DIR / f"{name}.toml"
-    with open(path, "rb") as fh:
-        d = tomllib.load(fh)
+    d = read_toml(DATA_DIR / f"{name}.toml", "aerodynamic database")
     e, fs, c = d["entry"], d["front_shield"], d["canopy"]
     arr = lambda v: np.asarray(v, dtype=float)  # noqa: E731
     return AeroDatabase(

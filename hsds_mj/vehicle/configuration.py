@@ -1,7 +1,7 @@
 """The probe's sequence of configurations: mass and aerodynamic areas in each flight phase.
 
-Phase indices follow :data:`hsds_mj.trajectory.result.PHASES`: 0 entry, 1 pilot, 2 main (with front
-shield), 3 main_no_shield, 4 stabiliser, 5 surface. Timers are seconds after t0 (scenario Events).
+Phases are :class:`hsds_mj.sequence.Phase` (their integer values in the compiled code); the canopies are
+deployed and inflated at the events of :data:`hsds_mj.sequence.CANOPIES`, timed from t0 (scenario Events).
 
 The drag and lift areas of a phase are the compiled :func:`phase_areas` on the vehicle table
 (:attr:`DescentVehicle.table`: the per-phase constants, then the aero database's flat table), so the
@@ -21,6 +21,7 @@ from ..physics.canopy import canopy_drag_area_m2, inflation_fraction, wake_facto
 from ..physics.entry import drag_lift_areas, entry_coefficients
 from ..physics.tables import grid_interp
 from ..scenario.schema import Events, Vehicle
+from ..sequence import CANOPIES, Phase, after_t0_s
 from .aero import AeroDatabase
 
 # --- vehicle table: header --------------------------------------------------------------------
@@ -43,8 +44,8 @@ V_DM_CDA = 16          # descent-module drag area [m^2]
 V_CANOPY = 17          # canopy blocks pilot, main, stabiliser (stride C_STRIDE)
 C_AREA, C_CD0, C_LINE, C_START, C_INFL, C_OPEN = range(6)   # nominal area [m^2], scaled Cd, line [m],
 C_STRIDE = 6           # deployment [s after t0], inflation time [s], opening-load factor
-PILOT, MAIN, STAB = 0, 1, 2
-V_AERO = V_CANOPY + 3 * C_STRIDE   # the aero database's flat table (AeroDatabase.table)
+PILOT, MAIN, STAB = range(len(CANOPIES))    # the canopy blocks, in CANOPIES order
+V_AERO = V_CANOPY + len(CANOPIES) * C_STRIDE   # the aero database's flat table (AeroDatabase.table)
 
 
 def disk_area_m2(diameter_m: float) -> float:
@@ -72,24 +73,29 @@ def _canopy(vt, k, tau_s, mach, forebody_cda_m2):
         wake_factor(forebody_cda_m2, vt[c + C_LINE], vt[c + C_AREA], vt[V_WAKE_SPREAD]), vt[V_OSCILLATION])
 
 
+#: Phase indices as compile-time constants of the kernels.
+ENTRY, PILOT_PHASE, MAIN_PHASE = int(Phase.ENTRY), int(Phase.PILOT), int(Phase.MAIN)
+MAIN_NO_SHIELD, STABILISER = int(Phase.MAIN_NO_SHIELD), int(Phase.STABILISER)
+
+
 @numba.njit(cache=True)
 def phase_areas(vt, phase, tau_s, mach, knudsen):
     """(CD·A of the body, CL·A, CD·A of the canopy, the canopy's line length) in m², m², m², m in
     ``phase`` at ``tau_s`` seconds after t0, from the vehicle table ``vt``. The canopy flies its line
     length up-wind of the body; the 3-DoF evaluates its drag there (:mod:`hsds_mj.trajectory.eom`)."""
-    if phase == 0:
+    if phase == ENTRY:
         cda, cla = _entry_body(vt, mach, knudsen)
         return cda, cla, 0.0, 0.0
-    if phase == 1:
+    if phase == PILOT_PHASE:
         cda, cla = _entry_body(vt, mach, knudsen)
         return cda, cla, _canopy(vt, PILOT, tau_s, mach, cda), vt[V_CANOPY + PILOT * C_STRIDE + C_LINE]
-    if phase == 2:
+    if phase == MAIN_PHASE:
         cda, _ = _entry_body(vt, mach, knudsen)
         return cda, 0.0, _canopy(vt, MAIN, tau_s, mach, cda), vt[V_CANOPY + MAIN * C_STRIDE + C_LINE]
     dm = vt[V_DM_CDA]
-    if phase == 3:
+    if phase == MAIN_NO_SHIELD:
         return dm, 0.0, _canopy(vt, MAIN, tau_s, mach, dm), vt[V_CANOPY + MAIN * C_STRIDE + C_LINE]
-    if phase == 4:
+    if phase == STABILISER:
         return dm, 0.0, _canopy(vt, STAB, tau_s, mach, dm), vt[V_CANOPY + STAB * C_STRIDE + C_LINE]
     return 0.0, 0.0, 0.0, 0.0
 
@@ -103,8 +109,8 @@ class DescentVehicle:
     def phase_mass_kg(self, phase: int) -> float | None:
         """The fixed mass of phases after the back cover goes (S1); None for the ablating entry phases."""
         v = self.vehicle
-        return (None, None, v.mass_after_back_cover_kg, v.mass_after_front_shield_kg,
-                v.mass_under_stabiliser_kg, v.mass_under_stabiliser_kg)[phase]
+        return {Phase.MAIN: v.mass_after_back_cover_kg, Phase.MAIN_NO_SHIELD: v.mass_after_front_shield_kg,
+                Phase.STABILISER: v.mass_under_stabiliser_kg, Phase.SURFACE: v.mass_under_stabiliser_kg}.get(phase)
 
     @cached_property
     def table(self) -> np.ndarray:
@@ -119,12 +125,12 @@ class DescentVehicle:
         t[V_AREA_EXP], t[V_OVERSHOOT_W] = a.area_growth_exponent, a.overshoot_width_s
         t[V_WAKE_SPREAD], t[V_OSCILLATION] = v.wake_spread_coefficient, math.radians(v.canopy_oscillation_deg)
         t[V_DM_CDA] = v.dm_cd * disk_area_m2(v.dm_diameter_m)
-        for k, d, cd, line, start, end, k_open in (
-                (PILOT, v.pilot_diameter_m, v.pilot_cd, v.pilot_line_m, 0.0, e.pilot_inflated_s, 1.0),
-                (MAIN, v.main_diameter_m, v.main_cd, v.main_line_m, e.back_cover_release_s, e.main_inflated_s,
-                 v.main_opening_load_factor),
-                (STAB, v.stabiliser_diameter_m, v.stabiliser_cd, v.stabiliser_line_m, e.main_release_s,
-                 e.stabiliser_inflated_s, 1.0)):
+        sizes = {"pilot": (v.pilot_diameter_m, v.pilot_cd, v.pilot_line_m, 1.0),
+                 "main": (v.main_diameter_m, v.main_cd, v.main_line_m, v.main_opening_load_factor),
+                 "stabiliser": (v.stabiliser_diameter_m, v.stabiliser_cd, v.stabiliser_line_m, 1.0)}
+        for k, canopy in enumerate(CANOPIES):
+            d, cd, line, k_open = sizes[canopy.name]
+            start, end = after_t0_s(e, canopy.deployed), after_t0_s(e, canopy.inflated)
             c = V_CANOPY + k * C_STRIDE
             t[c + C_AREA], t[c + C_CD0], t[c + C_LINE] = disk_area_m2(d), cd * v.chute_cd_scale, line
             t[c + C_START], t[c + C_INFL], t[c + C_OPEN] = start, end - start, k_open

@@ -70,7 +70,6 @@ EVENTS = (
     Event("end", "At rest on Titan"),
 )
 EVENT_NAMES = tuple(e.name for e in EVENTS)
-EVENT = {e.name: e for e in EVENTS}
 #: Event name -> code in data/EVENTS.DAT, and back.
 EVENT_CODES = {e.name: e.code for e in EVENTS}
 EVENT_BY_CODE = {e.code: e.name for e in EVENTS}

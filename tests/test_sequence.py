@@ -44,6 +44,7 @@ def test_timers_fire_known_events_after_earlier_ones_on_scenario_keys():
         assert t.event in EVENT_NAMES and t.after in EVENT_NAMES and t.key in keys
         assert EVENT_NAMES.index(t.after) < EVENT_NAMES.index(t.event)
     assert len({t.event for t in TIMERS}) == len(TIMERS)
+    assert {t.key for t in TIMERS} == {k for k in keys if k.endswith("_s")}       # every delay is a timer
     assert [EVENT_NAMES.index(t.event) for t in T0_TIMERS] == sorted(EVENT_NAMES.index(t.event) for t in T0_TIMERS)
     assert EVENT_TIMERS == tuple(t.key for t in T0_TIMERS)
     ev = Events()

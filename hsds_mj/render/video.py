@@ -36,6 +36,7 @@ CAPTION_S = 2.5                       # event captions stay this long, video sec
 ORBIT_DEG_S = 4.0                     # slow orbit of the chase camera, per video second
 LINES_PER_CANOPY = 12
 EVENT_LABELS = {e.name: e.caption for e in EVENTS}
+PHASE_LABELS = {p.label: p.caption for p in Phase}
 
 
 class RenderUnavailable(RuntimeError):
@@ -388,7 +389,6 @@ def overlay_text(state, rate, camera, source, caption=None, width=1280):
     """The overlay blocks of one frame: clock, altitude, speed, phase; playback rate; source; caption.
     Frames narrower than COMPACT_BELOW_PX get the values alone (no labels, source or camera name), so
     that the blocks neither overlap nor clip."""
-    from .replay import PHASE_LABELS
     alt = state.altitude_m
     alt_s = f"{alt / 1e3:.1f} km" if alt >= 10e3 else f"{alt:.0f} m" if alt >= 100 else f"{alt:.1f} m"
     if width < COMPACT_BELOW_PX:

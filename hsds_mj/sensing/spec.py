@@ -19,8 +19,8 @@ from hsds_mj.errors import InputError
 from hsds_mj.io.files import check_name
 from hsds_mj.io.toml import read_toml
 from hsds_mj.sensing.truth_at_sensor import QUANTITIES, TRUTH_VARIABLES
+from hsds_mj.sequence import EVENT_NAMES, PHASE_NAMES
 from ..flight6dof.model import SENSOR_SITES
-from ..sequence import EVENT_NAMES, PHASE_NAMES
 
 #: The packaged specs: hsds_mj/sensors -> ../sensors (one TOML file per instrument).
 DEFAULT_SPEC_DIR = Path(__file__).resolve().parents[1] / "sensors"

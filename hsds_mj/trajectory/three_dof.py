@@ -25,7 +25,7 @@ from ..environment.frames import bodyfixed_to_latlonalt
 from ..errors import SimulationError
 from ..physics.air import air_columns, wind_columns
 from ..scenario.schema import Scenario
-from ..sequence import EVENT_NAMES, PHASE_NAMES as PHASE_LABELS, T0_TIMERS, TIMER, Phase, phase_after
+from ..sequence import EVENT_NAMES, T0_TIMERS, TIMER, Phase, phase_after
 from ..vehicle.configuration import DescentVehicle
 from . import eom
 from .dop853 import MAX_EVENTS, coefficients, dense_many, integrate_leg
@@ -36,7 +36,7 @@ __all__ = ["R_TITAN_M", "ThreeDof", "entry_model", "entry_state_q", "event_table
            "simulate_3dof", "summarise", "tabulate"]
 
 DOP853 = coefficients()
-PHASE_NAMES = np.array(PHASE_LABELS, dtype=object)
+PHASE_NAMES = np.array([p.label for p in Phase], dtype=object)    # the truth's phase column by index
 
 
 class ThreeDof:

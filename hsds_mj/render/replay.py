@@ -24,13 +24,19 @@ import pandas as pd
 
 from ..constants import R_TITAN_M
 from ..errors import InputError
+from ..physics.point_gravity import point_mass_gravity_m_s2
 from ..physics.quaternion import axis_angle_matrix, matrix_to_quat, quat_to_matrix
+from ..sequence import CANOPIES, Phase
 from .scene import RIG
 
-G_TITAN_M_S2 = 1.35
-#: Canopy events: name -> (deployment event, delay to line stretch [s], inflated event).
-CANOPY_EVENTS = {"pilot": ("t0", 0.15, "pilot_inflated"), "main": ("back_cover_release", 1.0, "main_inflated"),
-                 "stab": ("main_release", 1.0, "stabiliser_inflated")}
+#: Surface gravity of the pendulum sway drawn for a 3-DoF truth [m/s^2].
+G_TITAN_M_S2 = float(point_mass_gravity_m_s2(0.0))
+#: Delay from a canopy's deployment event to its line stretch [s] (drawing only), by body name.
+LINE_STRETCH_S = {"pilot": 0.15, "main": 1.0, "stab": 1.0}
+#: Canopy events (hsds_mj.sequence.CANOPIES): body name -> (deployment event, delay to line stretch [s],
+#: inflated event).
+CANOPY_EVENTS = {body: (c.deployed, LINE_STRETCH_S[body], c.inflated)
+                 for body, c in zip(("pilot", "main", "stab"), CANOPIES)}
 #: From the compiled flight model (scene.RIG): line length from the riser attachment to each canopy's CoM
 #: [m] (its tendon's range), the riser attachments (sites dm_riser, DM frame; cover_bridle, back-cover
 #: frame) and the foredome apex's distance below the DM's CoM on its axis (site foredome_apex).
@@ -40,8 +46,6 @@ COVER_BRIDLE = RIG.cover_bridle
 APEX_BELOW_COM_M = -RIG.apex_x_m
 HIDE_BEYOND_M = 3000.0
 COLLAPSED_HEIGHT_M = 0.3                          # the stabiliser's centre once it lies on the ground
-PHASE_LABELS = {"entry": "entry", "pilot": "pilot chute", "main": "main parachute",
-                "main_no_shield": "main parachute, shield off", "stabiliser": "stabiliser", "surface": "on the surface"}
 
 
 @dataclass
@@ -164,7 +168,7 @@ class Replay:
         site[2] = -(enu[2] + APEX_BELOW_COM_M) + site_shift[2]
         return State(t=t, bodies=bodies, scales=scales, site=site, altitude_m=max(float(enu[2]), 0.0),
                      speed_m_s=self._interp(self.speed, t), velocity=v_air, phase=phase,
-                     heat=self._interp(self.heat, t) if phase == "entry" else 0.0, lines=lines,
+                     heat=self._interp(self.heat, t) if phase == Phase.ENTRY.label else 0.0, lines=lines,
                      active_canopy=active)
 
     def _carrier(self, name, t):

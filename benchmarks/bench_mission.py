@@ -11,7 +11,7 @@ import mujoco
 
 from hsds_mj.flight6dof import Mission, result_of
 from hsds_mj.scenario import load_scenario
-from hsds_mj.trajectory.setup import build_environment
+from hsds_mj.environment.flight import build_environment
 
 
 def main():

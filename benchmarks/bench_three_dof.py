@@ -17,7 +17,7 @@ from hsds_mj.constants import J2_TITAN, J3_TITAN
 from hsds_mj.physics.gravity import gravity_accel_xyz
 from hsds_mj.scenario import load_scenario
 from hsds_mj.trajectory.dispersions import dispersed_scenario
-from hsds_mj.trajectory.setup import seed_streams
+from hsds_mj.environment.flight import seed_streams
 from hsds_mj.trajectory.three_dof import simulate_3dof
 
 

@@ -125,8 +125,26 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--calibrated-to", default=None, metavar="TEXT",
                    help="the source named beside each fitted key (default: the target files' names)")
     p.add_argument("--quiet", action="store_true", help="no per-flight progress on stderr")
-    from .campaign.runner import add_campaign_parser
-    add_campaign_parser(sub)
+
+    p = sub.add_parser("campaign", help="Monte Carlo dispersion campaign",
+                       description="Fly N dispersed runs drawn from the scenario's [uncertainty] "
+                                   "section; write runs.parquet, summary.json and plots/ in --out.")
+    p.add_argument("scenario", nargs="?", default=None,
+                   help="scenario TOML (default: the packaged HSDS v3.1-like Huygens scenario; "
+                        "with --resume: the campaign's own)")
+    p.add_argument("--runs", type=int, required=True, help="number of runs")
+    p.add_argument("--out", required=True, help="campaign folder to write")
+    p.add_argument("--workers", type=int, default=1, help="worker processes (default 1: this process)")
+    p.add_argument("--scheduler", default=None,
+                   help="'local' (a Dask LocalCluster of --workers processes) or tcp://HOST:PORT (a running one)")
+    p.add_argument("--dof", type=int, choices=(3, 6), default=None, help="3 or 6 degrees of freedom")
+    p.add_argument("--batch", type=int, default=1,
+                   help="6-DoF: runs flown together in one process per task (default 1: each alone)")
+    p.add_argument("--threads", type=int, default=1,
+                   help="6-DoF: threads stepping a batch's MuJoCo models (default 1)")
+    p.add_argument("--resume", action="store_true", help="continue the interrupted campaign in --out")
+    p.add_argument("--datasets", action="store_true", help="also write each run's full dataset")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
     return ap
 
 
@@ -191,7 +209,7 @@ def _check_plot(path, overwrite: bool):
 
 
 def _cmd_atmosphere(a):
-    from .environment.atmosphere import ATMOSPHERE_MODELS, atmosphere_dataframe, plot_atmosphere
+    from .environment.atmosphere import ATMOSPHERE_MODELS, atmosphere_dataframe
     from .io.files import check_file, write_atomic
     if a.model not in ATMOSPHERE_MODELS:
         raise InputError("<command line>", "MODEL", a.model, f"one of {', '.join(ATMOSPHERE_MODELS)}")
@@ -205,6 +223,7 @@ def _cmd_atmosphere(a):
     else:
         df.to_csv(sys.stdout, index=False, float_format="%.8g")
     if a.plot:
+        from .environment.atmosphere.plots import plot_atmosphere
         write_atomic(a.plot, lambda p: plot_atmosphere(df, p), a.overwrite)
     return 0
 
@@ -213,7 +232,7 @@ def _cmd_tune_impact(a):
     import pandas as pd
 
     from .io.files import check_file, check_input_file, write_atomic
-    from .surface import plot_fit, tune_impact, write_params_toml
+    from .surface import tune_impact, write_params_toml
     check_file(a.out, a.overwrite, "--out")
     if a.plot:
         _check_plot(a.plot, a.overwrite)
@@ -227,6 +246,7 @@ def _cmd_tune_impact(a):
     res = tune_impact(target, surface=a.surface, mass_kg=a.mass_kg, speed_m_s=a.speed_m_s, source=a.target, **kw)
     write_atomic(a.out, lambda p: write_params_toml(res, p), a.overwrite)
     if a.plot:
+        from .surface.plots import plot_fit
         write_atomic(a.plot, lambda p: plot_fit(res, p), a.overwrite)
     print(f"surface {res.surface}: mass {res.mass_kg:g} kg, impact speed {res.speed_m_s:g} m/s, "
           f"residual RMS {res.residual_rms_m_s2:.4g} m/s², converged: {res.success}")
@@ -294,13 +314,26 @@ def _cmd_touchdown(a):
     return 0
 
 
+def _render_source(source):
+    """``hsds render``'s SOURCE as render() takes it: a dataset folder as given, else the scenario (None:
+    the packaged one) flown now, in 6-DoF where the engine is available, else in 3-DoF."""
+    import importlib
+
+    from .pipeline import simulate
+    if source is not None and Path(source).is_dir():
+        return source
+    dof = 6 if hasattr(importlib.import_module("hsds_mj.flight6dof"), "simulate_6dof") else 3
+    return simulate(source, dof=dof)
+
+
 def _cmd_render(a):
-    from .render.video import RenderUnavailable, render
+    from .render.video import RenderUnavailable, check_render, render
+    options = {"camera": a.camera, "width": a.width, "height": a.height, "fps": a.fps, "duration_s": a.duration,
+               "stills": a.stills, "overwrite": a.overwrite}
+    check_render(a.source, a.out, **options)
     try:
-        out = render(a.source, a.out, camera=a.camera, width=a.width, height=a.height, fps=a.fps,
-                     start_event=a.start_event, end_event=a.end_event, stills=a.stills,
-                     progress=not a.quiet and sys.stderr.isatty(),
-                     duration_s=a.duration, overwrite=a.overwrite)
+        out = render(_render_source(a.source), a.out, start_event=a.start_event, end_event=a.end_event,
+                     progress=not a.quiet and sys.stderr.isatty(), **options)
     except RenderUnavailable as exc:
         print(f"hsds render: {exc}", file=sys.stderr)
         return 1
@@ -321,8 +354,14 @@ def _cmd_calibrate(a):
 
 
 def _cmd_campaign(a):
-    from .campaign import cli_campaign
-    return cli_campaign(a)
+    from .campaign import run_campaign
+    from .campaign.summary import SUMMARY_FILE
+    out = run_campaign(a.scenario, runs=a.runs, out=a.out, workers=a.workers, scheduler=a.scheduler, dof=a.dof,
+                       resume=a.resume, datasets=a.datasets, progress=not a.quiet and sys.stderr.isatty(),
+                       batch=a.batch, threads=a.threads)
+    s = json.loads((out / SUMMARY_FILE).read_text())
+    print(f"campaign of {s['runs']} runs ({s['failed']} failed) written to {out}")
+    return 0
 
 
 COMMANDS = {"campaign": _cmd_campaign, "render": _cmd_render, "generate": _cmd_generate, "simulate": _cmd_simulate,
@@ -330,20 +369,27 @@ COMMANDS = {"campaign": _cmd_campaign, "render": _cmd_render, "generate": _cmd_g
             "validate": _cmd_validate, "reconstruct": _cmd_reconstruct, "calibrate": _cmd_calibrate}
 
 
-#: Python parameter names in library errors -> the flags a user of the command line gave.
+#: Python parameter names in library errors -> the flags a user of the command line gave (library errors
+#: name the parameter, in a file "FUNCTION()" or the file at fault; only this module knows the flags).
 FLAGS = {"out": "--out", "out_dir": "--out", "overwrite": "--overwrite", "mass_kg": "--mass-kg",
          "speed_m_s": "--speed-m-s", "duration_s": "--duration-s", "stills": "--stills", "drift_m_s": "--drift-m-s",
-         "tilt_deg": "--tilt-deg", "tilt_azimuth_deg": "--tilt-azimuth-deg", "spin_rpm": "--spin-rpm"}
+         "tilt_deg": "--tilt-deg", "tilt_azimuth_deg": "--tilt-azimuth-deg", "spin_rpm": "--spin-rpm",
+         "camera": "--camera", "width": "--width", "height": "--height", "fps": "--fps", "runs": "--runs",
+         "workers": "--workers", "scheduler": "--scheduler", "batch": "--batch", "threads": "--threads"}
+#: The same, where a command's flag differs from the one in FLAGS.
+COMMAND_FLAGS = {"render": {"duration_s": "--duration", "start_event": "--from", "end_event": "--to"},
+                 "simulate": {"n": "--samples"}, "generate": {"k": "--run"}}
 #: Optional packages -> the extra that installs them.
 EXTRAS = {"imageio": "render", "imageio_ffmpeg": "render", "dask": "distributed", "distributed": "distributed"}
 
 
-def _as_flag(exc: InputError) -> InputError:
-    """The error with a library parameter name turned into its command-line flag."""
-    if exc.key not in FLAGS:
+def _as_flag(exc: InputError, command: str) -> InputError:
+    """The error with a library parameter name turned into the command's flag for it."""
+    flags = FLAGS | COMMAND_FLAGS.get(command, {})
+    if exc.key not in flags:
         return exc
     file = "<command line>" if exc.file.endswith("()") else exc.file
-    return InputError(file, FLAGS[exc.key], exc.value, exc.allowed)
+    return InputError(file, flags[exc.key], exc.value, exc.allowed)
 
 
 def _one_line(text) -> str:
@@ -358,7 +404,7 @@ def run(command: str, args) -> int:
     try:
         return COMMANDS[command](args)
     except InputError as exc:
-        message, code = f"error: {_as_flag(exc)}", 2
+        message, code = f"error: {_as_flag(exc, command)}", 2
     except (SimulationError, CalibrationError) as exc:
         message, code = str(exc), 1
     except ModuleNotFoundError as exc:

@@ -1,11 +1,10 @@
-"""The package's jobs as functions: ``simulate`` (truth only), ``generate`` (the whole dataset) and
-``simulate_samples`` (a quick dispersion spread). The CLI calls these and nothing else."""
+"""The flight jobs as functions: ``simulate`` (truth only), ``generate`` (the whole dataset) and
+``simulate_samples`` (a quick dispersion spread), with the steps they share (``resolve_scenario``,
+``preflight``, ``fly``, ``write_flown``) for the campaign. ``hsds generate`` and ``hsds simulate`` call
+these; the other commands call their own package's function (hsds_mj.cli)."""
 from __future__ import annotations
 
 from pathlib import Path
-
-import numpy as np
-import pandas as pd
 
 from .errors import InputError
 from .scenario import load_scenario, scenario_with
@@ -14,7 +13,7 @@ from .trajectory.result import FlightResult
 
 
 def resolve_scenario(scenario=None, *, seed: int | None = None, dof: int | None = None) -> Scenario:
-    """A Scenario from a Scenario, a path or None (the packaged default), with CLI-style overrides."""
+    """A Scenario from a Scenario, a path or None (the packaged default), with ``seed`` and ``dof`` overriding its own."""
     sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
     over = {}
     if seed is not None:
@@ -91,7 +90,7 @@ def write_flown(scenario: Scenario, result: FlightResult, out, overwrite: bool =
     from .io.dataset import write_dataset_from_flight
     from .progress import Stages
     from .sensing import sense
-    from .trajectory.setup import seed_streams
+    from .environment.flight import seed_streams
     stages = stages or Stages(False)
     streams = seed_streams(scenario.info.master_seed)
     with stages("sensors"):
@@ -106,17 +105,19 @@ SPREAD_KEYS = ("t0_altitude_m", "peak_axial_decel_m_s2", "descent_duration_s", "
                "landing_longitude_deg")
 
 
-def simulate_samples(scenario=None, n: int = 20, *, seed: int | None = None, progress: bool = False) -> pd.DataFrame:
+def simulate_samples(scenario=None, n: int = 20, *, seed: int | None = None, progress: bool = False):
     """Fly ``n`` dispersed samples in 3-DoF and return the spread (mean, std, min, max) of the headline
-    figures. Sample k is drawn from child k of the scenario's dispersion seed stream."""
+    figures (a pandas DataFrame). Sample k is drawn from child k of the scenario's dispersion seed stream."""
+    import numpy as np
+    import pandas as pd
     from tqdm import tqdm
 
     from .trajectory.dispersions import dispersed_scenario
-    from .trajectory.setup import seed_streams
+    from .environment.flight import seed_streams
     from .trajectory.three_dof import simulate_3dof
     sc = resolve_scenario(scenario, seed=seed, dof=3)
     if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_SAMPLES:
-        raise InputError("<command line>", "--samples", n, f"a whole number in [1, {MAX_SAMPLES}]")
+        raise InputError("simulate_samples()", "n", n, f"a whole number in [1, {MAX_SAMPLES}]")
     preflight(sc, sensors=False)
     root = seed_streams(sc.info.master_seed)["dispersions"]
     rows = []

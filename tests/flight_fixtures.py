@@ -5,7 +5,7 @@ import numpy as np
 
 from hsds_mj.environment.atmosphere.base import AtmosphereTable
 from hsds_mj.scenario.schema import Scenario
-from hsds_mj.trajectory.setup import FlightEnvironment
+from hsds_mj.environment.flight import FlightEnvironment
 from hsds_mj.vehicle.aero import load_aero_database
 
 

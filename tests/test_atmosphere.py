@@ -3,8 +3,8 @@ import numpy as np
 import pytest
 
 from hsds_mj.constants import GM_TITAN_M3_S2, R_GAS_J_MOL_K, R_TITAN_M
-from hsds_mj.environment.atmosphere import (ATMOSPHERE_MODELS, AtmosphereTable, atmosphere_dataframe,
-                                            load_atmosphere, plot_atmosphere)
+from hsds_mj.environment.atmosphere import ATMOSPHERE_MODELS, AtmosphereTable, atmosphere_dataframe, load_atmosphere
+from hsds_mj.environment.atmosphere.plots import plot_atmosphere
 from hsds_mj.environment.atmosphere import gas, hasi2005 as hasi_mod
 from hsds_mj.environment.atmosphere.perturbations import GW_FLOOR_M, GW_TAPER_M
 

@@ -17,7 +17,7 @@ from hsds_mj.flight6dof import Mission, batch, result_of
 from hsds_mj.pipeline import resolve_scenario
 from hsds_mj.scenario import scenario_with
 from hsds_mj.trajectory.dispersions import dispersed_scenario
-from hsds_mj.trajectory.setup import seed_streams
+from hsds_mj.environment.flight import seed_streams
 
 #: 6-DoF missions flown alone and together, and 6-DoF campaigns.
 pytestmark = pytest.mark.slow
@@ -88,8 +88,8 @@ def test_a_batched_resume_flies_only_the_missing_runs_to_the_same_file(short, al
     assert (out / "runs.parquet").read_bytes() == (alone / "runs.parquet").read_bytes()
 
 
-@pytest.mark.parametrize("kwargs, key", [({"batch": 0, "dof": 6}, "--batch"), ({"threads": 1.5, "dof": 6}, "--threads"),
-                                         ({"batch": 2, "dof": 3}, "--batch"), ({"threads": 2}, "--threads")])
+@pytest.mark.parametrize("kwargs, key", [({"batch": 0, "dof": 6}, "batch"), ({"threads": 1.5, "dof": 6}, "threads"),
+                                         ({"batch": 2, "dof": 3}, "batch"), ({"threads": 2}, "threads")])
 def test_bad_batch_settings_raise_input_error(tmp_path, kwargs, key):
     with pytest.raises(InputError) as err:
         run_campaign(runs=2, out=tmp_path / "c", **kwargs)

@@ -1,6 +1,5 @@
 """Monte Carlo campaigns: identical rows whatever the executor, crash and resume, failed runs, replay,
 the summary's landing ellipses, bad input."""
-import argparse
 import json
 import os
 import shutil
@@ -14,10 +13,10 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
-from hsds_mj.campaign import (add_campaign_parser, campaign_run_scenario, cli_campaign, load_runs,
-                              run_campaign)
+from hsds_mj.campaign import campaign_run_scenario, load_runs, run_campaign
 from hsds_mj.campaign.store import OUTPUT_COLUMNS
 from hsds_mj.campaign.summary import ellipse_outline, landing_ellipses
+from hsds_mj.cli import main
 from hsds_mj.environment.frames import bodyfixed_to_latlonalt, enu_matrix, latlonalt_to_bodyfixed
 from hsds_mj.errors import InputError
 from hsds_mj.pipeline import fly
@@ -94,8 +93,9 @@ def test_replay_reproduces_a_run_bit_for_bit(resumed):
     summary = fly(sc).summary
     for c in OUTPUT_COLUMNS:
         assert summary[c] == row[c] or (summary[c] is None and np.isnan(row[c])), c
-    with pytest.raises(InputError, match="--run"):
+    with pytest.raises(InputError) as err:
         campaign_run_scenario(resumed[1], RUNS)
+    assert err.value.key == "k"
 
 
 @pytest.mark.slow
@@ -137,10 +137,10 @@ def test_landing_ellipses_recover_a_known_dispersion():
 
 
 @pytest.mark.parametrize("kwargs, key", [
-    ({"runs": 0}, "--runs"),
-    ({"runs": 2, "workers": 0}, "--workers"),
-    ({"runs": 2, "scheduler": "udp://host:1"}, "--scheduler"),
-    ({"runs": 2, "scheduler": "tcp://host"}, "--scheduler"),
+    ({"runs": 0}, "runs"),
+    ({"runs": 2, "workers": 0}, "workers"),
+    ({"runs": 2, "scheduler": "udp://host:1"}, "scheduler"),
+    ({"runs": 2, "scheduler": "tcp://host"}, "scheduler"),
     ({"runs": 2, "fail_runs": (2,)}, "fail_runs"),
 ])
 def test_bad_arguments_raise_input_error_and_write_nothing(tmp_path, kwargs, key):
@@ -176,15 +176,12 @@ def test_an_existing_folder_needs_resume_and_a_resume_must_match(resumed, tmp_pa
 def test_cli_resumes_a_finished_campaign_without_flying(resumed, tmp_path, capsys):
     out = tmp_path / "copy"
     shutil.copytree(resumed[1], out)
-    ap = argparse.ArgumentParser()
-    add_campaign_parser(ap.add_subparsers(dest="command"))
-    args = ap.parse_args(["campaign", "--runs", str(RUNS), "--out", str(out), "--resume", "--quiet"])
-    assert cli_campaign(args) == 0
+    assert main(["campaign", "--runs", str(RUNS), "--out", str(out), "--resume", "--quiet"]) == 0
     assert f"{RUNS} runs (1 failed)" in capsys.readouterr().out
     assert (out / "runs.parquet").read_bytes() == (resumed[1] / "runs.parquet").read_bytes()
-    args = ap.parse_args(["campaign", "--runs", "3", "--out", str(tmp_path / "x"), "--scheduler", "tcp:/h:1"])
-    with pytest.raises(InputError, match="--scheduler"):
-        cli_campaign(args)
+    assert main(["campaign", "--runs", "3", "--out", str(tmp_path / "x"), "--scheduler", "tcp:/h:1"]) == 2
+    err = capsys.readouterr().err
+    assert "--scheduler" in err and len(err.strip().splitlines()) == 1 and not (tmp_path / "x").exists()
 
 
 @pytest.mark.slow

@@ -20,7 +20,7 @@ from hsds_mj.vehicle import configuration as vc
 from hsds_mj.render.scene import MODEL_PATH as RENDER_MODEL_PATH
 from hsds_mj.flight6dof.truth import C_QPOS, C_QVEL, C_T, C_UD
 from hsds_mj.scenario import load_scenario, scenario_with
-from hsds_mj.trajectory.setup import build_environment
+from hsds_mj.environment.flight import build_environment
 
 
 @pytest.fixture(scope="module")

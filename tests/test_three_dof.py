@@ -12,7 +12,7 @@ from hsds_mj.scenario import load_scenario, scenario_with
 from hsds_mj.trajectory import eom
 from hsds_mj.trajectory import three_dof as td
 from hsds_mj.trajectory.result import EVENT_ORDER, TRUTH_COLUMNS
-from hsds_mj.trajectory.setup import build_environment
+from hsds_mj.environment.flight import build_environment
 from hsds_mj.vehicle.configuration import disk_area_m2
 
 @pytest.fixture(scope="module")

@@ -6,8 +6,9 @@ import pandas as pd
 import pytest
 
 from hsds_mj.errors import InputError
-from hsds_mj.surface import (load_surface_presets, plot_fit, reference_conditions, resolve_surface,
-                             simulate_impact, tune_impact, write_params_toml)
+from hsds_mj.surface import (load_surface_presets, reference_conditions, resolve_surface, simulate_impact,
+                             tune_impact, write_params_toml)
+from hsds_mj.surface.plots import plot_fit
 
 PRESETS = load_surface_presets()
 MASS, SPEED, G = reference_conditions()

@@ -10,7 +10,7 @@ from scipy.optimize import brentq
 from ..errors import InputError
 from ..scenario.loader import real_range, scenario_to_dict, scenario_with
 from ..scenario.schema import Scenario
-from ..trajectory.setup import build_environment, seed_streams
+from ..environment.flight import build_environment, seed_streams
 from ..trajectory.three_dof import event_table, integrate, summarise, tabulate
 
 #: Default half-width of the bounds, relative to the start value.

@@ -1,13 +1,12 @@
-"""The calibration's outputs: calibrated.toml, fit.json and residuals.png, one folder written atomically."""
+"""The calibration's outputs: calibrated.toml, fit.json and residuals.png (drawn by :mod:`.plots`), one folder
+written atomically."""
 from __future__ import annotations
 
 import dataclasses
 from pathlib import Path
 
-import numpy as np
-
 from .. import __version__
-from ..io.dataset import _json_bytes
+from ..io.dataset import json_bytes
 from ..io.files import write_folder
 from ..scenario.loader import dump_toml, scenario_to_dict
 
@@ -16,9 +15,11 @@ SCENARIO_FILE, FIT_FILE, PLOT_FILE = "calibrated.toml", "fit.json", "residuals.p
 
 def write_calibration(result, out_dir, overwrite: bool = False):
     """Write the three files into ``out_dir`` (complete or not at all); the result with ``out`` set."""
+    from .plots import plot_residuals
+
     def fill(root: Path):
         (root / SCENARIO_FILE).write_text(calibrated_toml(result), encoding="utf-8")
-        (root / FIT_FILE).write_bytes(_json_bytes(fit_record(result)))
+        (root / FIT_FILE).write_bytes(json_bytes(fit_record(result)))
         plot_residuals(result, root / PLOT_FILE)
     return dataclasses.replace(result, out=write_folder(out_dir, overwrite, fill))
 
@@ -87,30 +88,3 @@ def fit_record(result) -> dict:
         "flags": list(result.flags), "engine": "3dof", "start_scenario": result.start_scenario.source,
         "calibrated_to": result.calibrated_to,
     }
-
-
-def plot_residuals(result, path: Path):
-    """Normalised residual of each target, start and fitted, with the ±1 and ±2 sigma bands (symlog axis)."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-    n = len(result.targets)
-    fig = Figure(figsize=(max(6.0, 0.5 * n + 3.0), 4.0), dpi=100)
-    FigureCanvasAgg(fig)
-    ax = fig.add_subplot()
-    i = np.arange(n)
-    ax.axhspan(-2, 2, color="0.92")
-    ax.axhspan(-1, 1, color="0.82")
-    ax.plot(i, result.residuals_start, "o", mfc="none", label="start")
-    ax.plot(i, result.residuals, "s", label="fitted")
-    ax.axhline(0.0, color="k", lw=0.6)
-    if n <= 30:
-        ax.set_xticks(i, [tg.name for tg in result.targets], rotation=30, ha="right", fontsize=8)
-    else:
-        ax.set_xlabel("target (file order)")
-    ax.set_yscale("symlog", linthresh=3.0)              # linear within ±3 sigma, logarithmic beyond
-    ax.set_ylabel("(simulated - measured) / sigma")
-    ax.set_title(f"calibration of {', '.join(result.keys)}: chi² {result.chi2_start:.3g} "
-                 f"-> {result.chi2:.3g}", fontsize=9)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path)

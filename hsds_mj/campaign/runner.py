@@ -3,7 +3,6 @@
 run is stored as it finishes, and a campaign can be resumed or any of its runs replayed alone."""
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import importlib.metadata
 import json
@@ -11,7 +10,6 @@ import logging
 import multiprocessing
 import platform
 import re
-import sys
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from contextlib import ExitStack, contextmanager
 from pathlib import Path
@@ -25,14 +23,14 @@ from ..pipeline import fly, preflight, resolve_scenario, write_flown
 from ..scenario import scenario_to_dict, scenario_with
 from ..scenario.schema import Scenario
 from ..trajectory.dispersions import dispersed_scenario, draw_inputs, sample_seed
-from ..trajectory.setup import seed_streams
+from ..environment.flight import seed_streams
 from .store import (CAMPAIGN_FILE, OUTPUT_COLUMNS, consolidate, finished_runs, input_column, load_runs,
                     read_campaign_file, run_schema, write_campaign_file, write_part)
-from .summary import SUMMARY_FILE, write_summary
+from .summary import write_summary
 
 FORMAT = "hsds-mj campaign 1"
 DATASETS_DIR = "datasets"
-_CLI = "<command line>"
+_ARGS = "run_campaign()"
 _TCP = re.compile(r"tcp://(\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+):[0-9]{1,5}")
 #: The most runs of one campaign (one Parquet part file each while it runs) and the most workers/threads.
 MAX_RUNS = 1_000_000
@@ -129,7 +127,7 @@ def _dask(workers, scheduler):
     try:
         from dask.distributed import Client, LocalCluster, as_completed as dask_completed
     except ImportError:
-        raise InputError(_CLI, "--scheduler", scheduler,
+        raise InputError(_ARGS, "scheduler", scheduler,
                          "needs Dask: pip install 'hsds-mj[distributed]' (or leave --scheduler out)") from None
     with ExitStack() as stack:
         if scheduler == "local":
@@ -141,7 +139,7 @@ def _dask(workers, scheduler):
             try:
                 client = stack.enter_context(Client(scheduler, timeout="10s"))
             except OSError as exc:
-                raise InputError(_CLI, "--scheduler", scheduler,
+                raise InputError(_ARGS, "scheduler", scheduler,
                                  f"the address of a running Dask scheduler ({exc})") from None
 
         def rows(batches):
@@ -177,34 +175,34 @@ def campaign_run_scenario(campaign_dir, k: int) -> Scenario:
     path = Path(campaign_dir) / CAMPAIGN_FILE
     record = read_campaign_file(path.parent)
     if isinstance(k, bool) or not isinstance(k, int) or not 0 <= k < record["runs"]:
-        raise InputError(path, "--run", k, f"a run index in [0, {record['runs'] - 1}]")
+        raise InputError(path, "k", k, f"a run index in [0, {record['runs'] - 1}]")
     base = scenario_from_record(record, path)
     return dispersed_scenario(base, seed_streams(base.info.master_seed)["dispersions"], k)[1]
 
 
 def _check_arguments(runs, workers, scheduler, fail_runs, batch, threads):
-    for key, value, most in (("--runs", runs, MAX_RUNS), ("--workers", workers, MAX_WORKERS),
-                             ("--batch", batch, MAX_RUNS), ("--threads", threads, MAX_WORKERS)):
+    for key, value, most in (("runs", runs, MAX_RUNS), ("workers", workers, MAX_WORKERS),
+                             ("batch", batch, MAX_RUNS), ("threads", threads, MAX_WORKERS)):
         if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= most:
-            raise InputError(_CLI, key, value, f"a whole number in [1, {most}]")
+            raise InputError(_ARGS, key, value, f"a whole number in [1, {most}]")
     if scheduler is not None and scheduler != "local" and not _TCP.fullmatch(str(scheduler)):
-        raise InputError(_CLI, "--scheduler", scheduler, "'local' or the address tcp://HOST:PORT of a Dask scheduler")
+        raise InputError(_ARGS, "scheduler", scheduler, "'local' or the address tcp://HOST:PORT of a Dask scheduler")
     bad = [k for k in fail_runs if isinstance(k, bool) or not isinstance(k, int) or not 0 <= k < runs]
     if bad:
-        raise InputError(_CLI, "fail_runs", bad[0], f"run indices in [0, {runs - 1}]")
+        raise InputError(_ARGS, "fail_runs", bad[0], f"run indices in [0, {runs - 1}]")
 
 
 def _campaign_record(scenario, runs, out: Path, dof, resume, datasets, fail_runs) -> tuple[dict, bool]:
     """(record, new): the campaign.json of a new campaign, or that of the resumed one once checked
     against the given settings. Writes nothing."""
     if out.exists() and not out.is_dir():
-        raise InputError(_CLI, "--out", str(out), "a folder (this is a file)")
-    check_writable(out, "--out")
+        raise InputError(_ARGS, "out", str(out), "a folder (this is a file)")
+    check_writable(out, "out")
     started = (out / CAMPAIGN_FILE).exists()
     if out.exists() and any(out.iterdir()) and not (resume and started):
         allowed = ("a campaign folder (with campaign.json) to resume" if resume else
                    "a folder that does not exist yet or is empty (or --resume to continue the campaign there)")
-        raise InputError(_CLI, "--out", str(out), allowed)
+        raise InputError(_ARGS, "out", str(out), allowed)
     if resume and started:
         record, path = read_campaign_file(out), out / CAMPAIGN_FILE
         given = {"runs": runs}                      # settings left at their defaults take the campaign's
@@ -261,8 +259,8 @@ def run_campaign(scenario=None, *, runs: int, out, workers: int = 1, scheduler: 
     root = seed_streams(sc.info.master_seed)["dispersions"]
     schema = run_schema(draw_inputs(sc, sample_seed(root, 0)))
     if sc.simulation.dof != 6 and (batch, threads) != (1, 1):
-        key, value = ("--batch", batch) if batch != 1 else ("--threads", threads)
-        raise InputError(_CLI, key, value, "1 in a 3-DoF campaign (batches share MuJoCo stepping: 6-DoF only)")
+        key, value = ("batch", batch) if batch != 1 else ("threads", threads)
+        raise InputError(_ARGS, key, value, "1 in a 3-DoF campaign (batches share MuJoCo stepping: 6-DoF only)")
     datasets, fail_runs = record["datasets"], set(record["fail_runs"])
     done = finished_runs(out)
     failed = int((load_runs(out)["status"] != "ok").sum()) if done else 0
@@ -289,37 +287,3 @@ def run_campaign(scenario=None, *, runs: int, out, workers: int = 1, scheduler: 
     consolidate(out, schema)
     write_summary(out, load_runs(out), sc.surface.elevation_m, sc.entry.fpa_deg)
     return out
-
-
-def add_campaign_parser(subparsers) -> argparse.ArgumentParser:
-    """Add ``hsds campaign`` to an argparse subparsers object; returns its parser."""
-    p = subparsers.add_parser("campaign", help="Monte Carlo dispersion campaign",
-                              description="Fly N dispersed runs drawn from the scenario's [uncertainty] "
-                                          "section; write runs.parquet, summary.json and plots/ in --out.")
-    p.add_argument("scenario", nargs="?", default=None,
-                   help="scenario TOML (default: the packaged HSDS v3.1-like Huygens scenario; "
-                        "with --resume: the campaign's own)")
-    p.add_argument("--runs", type=int, required=True, help="number of runs")
-    p.add_argument("--out", required=True, help="campaign folder to write")
-    p.add_argument("--workers", type=int, default=1, help="worker processes (default 1: this process)")
-    p.add_argument("--scheduler", default=None,
-                   help="'local' (a Dask LocalCluster of --workers processes) or tcp://HOST:PORT (a running one)")
-    p.add_argument("--dof", type=int, choices=(3, 6), default=None, help="3 or 6 degrees of freedom")
-    p.add_argument("--batch", type=int, default=1,
-                   help="6-DoF: runs flown together in one process per task (default 1: each alone)")
-    p.add_argument("--threads", type=int, default=1,
-                   help="6-DoF: threads stepping a batch's MuJoCo models (default 1)")
-    p.add_argument("--resume", action="store_true", help="continue the interrupted campaign in --out")
-    p.add_argument("--datasets", action="store_true", help="also write each run's full dataset")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
-    return p
-
-
-def cli_campaign(args) -> int:
-    """``hsds campaign``: run the campaign and print one line about it."""
-    out = run_campaign(args.scenario, runs=args.runs, out=args.out, workers=args.workers,
-                       scheduler=args.scheduler, dof=args.dof, resume=args.resume, datasets=args.datasets,
-                       progress=not args.quiet and sys.stderr.isatty(), batch=args.batch, threads=args.threads)
-    s = json.loads((out / SUMMARY_FILE).read_text())
-    print(f"campaign of {s['runs']} runs ({s['failed']} failed) written to {out}")
-    return 0

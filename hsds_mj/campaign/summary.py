@@ -1,5 +1,5 @@
-"""Statistics of a finished campaign (``summary.json``) and its quick-look plots (``plots/``); the
-landing-ellipse conventions are :data:`ELLIPSE_CONVENTIONS`."""
+"""Statistics of a finished campaign (``summary.json``, with its quick-look plots ``plots/`` drawn by
+:mod:`.plots`); the landing-ellipse conventions are :data:`ELLIPSE_CONVENTIONS`."""
 from __future__ import annotations
 
 import json
@@ -8,7 +8,6 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from scipy.stats import chi2
 
 from ..environment.frames import bodyfixed_to_latlonalt, enu_matrix, latlonalt_to_bodyfixed
 from .store import OUTPUT_COLUMNS
@@ -62,6 +61,7 @@ def landing_ellipses(lat_deg, lon_deg, elevation_m: float = 0.0) -> dict | None:
     major = vec[:, 1]
     orientation = float(np.degrees(np.arctan2(major[0], major[1])) % 180.0)
     a1, b1 = float(np.sqrt(max(eig[1], 0.0))), float(np.sqrt(max(eig[0], 0.0)))
+    from scipy.stats import chi2
     lat0, lon0, _ = bodyfixed_to_latlonalt(p0)
     ellipses = []
     for n in SIGMAS:
@@ -107,46 +107,6 @@ def write_summary(out: Path, runs: pd.DataFrame, elevation_m: float = 0.0, nomin
     """Write ``summary.json`` and ``plots/*.png`` of the campaign folder ``out``; return the summary."""
     summary = summarize(runs, elevation_m)
     (out / SUMMARY_FILE).write_text(json.dumps(summary, indent=1) + "\n")
+    from .plots import plot_campaign
     plot_campaign(out / PLOTS_DIR, runs[runs["status"] == "ok"], summary, elevation_m, nominal_fpa_deg)
     return summary
-
-
-def plot_campaign(folder: Path, ok: pd.DataFrame, summary: dict, elevation_m: float, nominal_fpa_deg: float):
-    """landing_dispersion.png, output_histograms.png and t0_altitude_vs_fpa.png."""
-    from matplotlib.figure import Figure
-
-    folder.mkdir(parents=True, exist_ok=True)
-    fig = Figure(figsize=(8, 5.5), layout="constrained")
-    ax = fig.add_subplot()
-    lat, lon = ok["landing_latitude_deg"], ok["landing_longitude_deg"]
-    ax.plot(lon, lat, ".", ms=4, color="0.3", label=f"{len(ok)} landing points")
-    ell = summary["landing_ellipse"]
-    if ell:
-        c_lat, c_lon = ell["centre_latitude_deg"], ell["centre_longitude_deg"]
-        for e in (e for e in ell["ellipses"] if e["convention"] == "n_sigma"):
-            el_lat, el_lon = ellipse_outline(e, c_lat, c_lon, elevation_m)
-            ax.plot(el_lon, el_lat, lw=1.2, label=f"{e['sigma']} sigma: {e['semi_major_km']:.1f} x "
-                                                   f"{e['semi_minor_km']:.1f} km ({100 * e['probability']:.1f} %)")
-        ax.plot([c_lon], [c_lat], "k+", ms=10)
-        ax.set_aspect(1.0 / max(math.cos(math.radians(c_lat)), 1e-3), adjustable="datalim")
-    ax.set(xlabel="east longitude [deg]", ylabel="latitude [deg]", title="Landing dispersion")
-    ax.legend(fontsize=8, loc="best", framealpha=0.8)
-    fig.savefig(folder / "landing_dispersion.png", dpi=110)
-
-    cols = [c for c in OUTPUT_COLUMNS if ok[c].notna().any()]
-    ncol = 3
-    fig = Figure(figsize=(4 * ncol, 3 * max(1, math.ceil(len(cols) / ncol))))
-    for i, c in enumerate(cols):
-        ax = fig.add_subplot(math.ceil(len(cols) / ncol), ncol, i + 1)
-        ax.hist(ok[c].dropna(), bins="auto", color="tab:blue")
-        ax.set_title(c, fontsize=9)
-    fig.tight_layout()
-    fig.savefig(folder / "output_histograms.png", dpi=90)
-
-    fig = Figure(figsize=(6, 4.5))
-    ax = fig.add_subplot()
-    fpa = ok["entry_fpa_deg"] if "entry_fpa_deg" in ok else pd.Series(nominal_fpa_deg, index=ok.index)
-    ax.plot(fpa, ok["t0_altitude_m"] / 1e3, "o", ms=3)
-    ax.set(xlabel="entry flight-path angle [deg]", ylabel="t0 altitude [km]", title="t0 altitude against entry FPA")
-    fig.tight_layout()
-    fig.savefig(folder / "t0_altitude_vs_fpa.png", dpi=110)

@@ -12,7 +12,7 @@ import mujoco
 
 from ..scenario.schema import Scenario
 from ..trajectory.result import FlightResult
-from ..trajectory.setup import FlightEnvironment
+from ..environment.flight import FlightEnvironment
 from ..trajectory.three_dof import event_table, summarise
 from .mission import Mission, Timesteps
 from .model import FlightModel, Params

@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from ..surface.soil import _pulse_width
+from ..surface.soil import pulse_width
 from .mission import FINE_COLUMNS, Mission
 from .truth import C_QPOS, C_QVEL, C_T
 
@@ -24,7 +24,7 @@ def pulse_metrics(m: Mission) -> dict:
     dt = float(np.median(np.diff(first[:, 0])))
     i = int(np.argmax(a))
     x, force = first[:, _C["penetration_m"]], first[:, _C["soil_force_n"]]
-    return {"peak_decel_m_s2": float(a[i]), "pulse_width_s": float(_pulse_width(a, len(a), dt, i, 0.1 * a[i])),
+    return {"peak_decel_m_s2": float(a[i]), "pulse_width_s": float(pulse_width(a, len(a), dt, i, 0.1 * a[i])),
             "max_penetration_m": float(m.penetration),
             "rebound_speed_m_s": 0.0 if m.crater is None else m.crater["rebound_m_s"],
             "soil_work_j": float(np.sum(0.5 * (force[1:] + force[:-1]) * np.diff(x)))}

@@ -27,7 +27,7 @@ from ..environment.frames import bodyfixed_to_latlonalt, enu_matrix
 from ..errors import SimulationError
 from ..scenario.schema import Scenario
 from ..trajectory.result import PHASES
-from ..trajectory.setup import (SKIP_OUT_MARGIN_M, FlightEnvironment, build_environment, entry_state_q, seed_streams,
+from ..environment.flight import (SKIP_OUT_MARGIN_M, FlightEnvironment, build_environment, entry_state_q, seed_streams,
                                skip_out_error)
 from . import callback as cb
 from .model import BODIES, COVER, DM, MAIN, N_RIM, PILOT, SHIELD, STAB, FlightModel, Params

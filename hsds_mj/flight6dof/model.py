@@ -21,8 +21,9 @@ from ..physics.air import air_columns, wind_columns
 from ..scenario.schema import Scenario
 from ..surface import resolve_surface
 from ..surface.soil import PENETROMETER_TIP_AREA_M2, SoilParams
-from ..trajectory.setup import FlightEnvironment
+from ..environment.flight import FlightEnvironment
 from ..vehicle import configuration as vc
+from ..vehicle.sites import SENSOR_SITES
 from . import callback as cb
 
 MODEL_PATH = Path(__file__).resolve().parents[1] / "models" / "huygens.xml"   # shipped in the package
@@ -43,8 +44,6 @@ FOREDOME_SIDE_M = 0.2
 #: every tilt plane through the axis' azimuth 0). Halving the step and 64 points change the default
 #: landing by 0.1 deg of tilt and 0.15 s of time to rest, at 1.2x its run time (docs/surface.md).
 HULL_STEP_DEG, HULL_RING_POINTS = 0.5, 48
-SENSOR_SITES = ("hasi_servo", "hasi_piezo", "casu", "rasu", "ssp_penetrometer", "ssp_acci", "rau_1", "rau_2",
-                "disr", "api_s", "api_v")
 
 
 @dataclass(frozen=True)

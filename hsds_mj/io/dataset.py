@@ -26,11 +26,9 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from hsds_mj.errors import InputError
-from hsds_mj.io import plots as quicklook_plots
 from hsds_mj.io.files import check_input_file, check_name, inside, write_folder
 from hsds_mj.io.mission_format import read_dat, write_dat
 from hsds_mj.progress import Stages
-from hsds_mj.scenario.loader import scenario_to_dict
 from hsds_mj.sensing.spec import EVENT_NAMES, load_sensor_specs
 
 EVENT_FILE = "EVENTS"
@@ -74,7 +72,8 @@ def _jsonable(x):
     return x
 
 
-def _json_bytes(obj) -> bytes:
+def json_bytes(obj) -> bytes:
+    """``obj`` as the JSON files of a folder hold it: keys sorted, indent 2, no NaN, UTF-8, a closing newline."""
     return (json.dumps(_jsonable(obj), sort_keys=True, indent=2, allow_nan=False) + "\n").encode("utf-8")
 
 
@@ -172,20 +171,21 @@ def _write_contents(root: Path, *, truth, events, summary, data, scenario_dict, 
         _write_files(root, truth=truth, events=events, summary=summary, data=data, scenario_dict=scenario_dict,
                      extra_files=extra_files, headers=headers, truth_extra=truth_extra)
     if plots:
+        from hsds_mj.io.plots import quicklook
         with stages("plots"):
-            quicklook_plots.quicklook(root / "plots", data, truth, events)
+            quicklook(root / "plots", data, truth, events)
     with stages("files"):
         files = {p.relative_to(root).as_posix(): sha256_file(p) for p in sorted(root.rglob("*")) if p.is_file()}
         manifest = {"format": FORMAT, "scenario": scenario_dict, "seeds": seeds, "versions": software_versions(),
                     "files": files}
-        (root / "manifest.json").write_bytes(_json_bytes(manifest))
+        (root / "manifest.json").write_bytes(json_bytes(manifest))
 
 
 def _write_files(root: Path, *, truth, events, summary, data, scenario_dict, extra_files, headers,
                  truth_extra) -> None:
     (root / "truth").mkdir()
     (root / "data").mkdir()
-    (root / "summary.json").write_bytes(_json_bytes(summary))
+    (root / "summary.json").write_bytes(json_bytes(summary))
     (root / "events.csv").write_bytes(_csv_bytes(events))
     (root / "truth" / "trajectory.csv").write_bytes(_csv_bytes(truth))
     _write_truth_extra(root, truth_extra)
@@ -232,7 +232,7 @@ def write_truth_folder(out_dir, result, scenario, overwrite: bool = False) -> Pa
     frames of the FlightResult, complete or not at all."""
     def fill(root: Path):
         (root / "truth").mkdir()
-        (root / "summary.json").write_bytes(_json_bytes(result.summary))
+        (root / "summary.json").write_bytes(json_bytes(result.summary))
         (root / "events.csv").write_bytes(_csv_bytes(result.events))
         (root / "truth" / "trajectory.csv").write_bytes(_csv_bytes(result.truth))
         _write_truth_extra(root, _flight_frames(result))
@@ -242,6 +242,7 @@ def write_truth_folder(out_dir, result, scenario, overwrite: bool = False) -> Pa
 def write_dataset_from_flight(out_dir, result, scenario, data: dict, overwrite: bool = False,
                               plots: bool = True, stages=None) -> Path:
     """The whole dataset (``hsds generate``) from a FlightResult, its Scenario and the sensed data."""
+    from hsds_mj.scenario.loader import scenario_to_dict
     return write_dataset(out_dir, truth=result.truth, events=result.events, summary=result.summary, data=data,
                          scenario_dict=scenario_to_dict(scenario), seeds={"master_seed": scenario.info.master_seed},
                          overwrite=overwrite, plots=plots, truth_extra=_flight_frames(result), stages=stages)
@@ -300,3 +301,12 @@ def read_dataset(directory) -> Dataset:
         else:
             ds.headers[name], ds.data[name] = header, frame
     return ds
+
+
+def event_epochs(ds) -> dict:
+    """Event name -> ET [s] from the event file (data/EVENTS.DAT), else from events.csv."""
+    if ds.event_file is not None:
+        frame = ds.event_file[1]
+        return {EVENT_NAMES[int(c) - 1]: float(t) for c, t in zip(frame["flag1"], frame["et_s"])
+                if 1 <= int(c) <= len(EVENT_NAMES)}
+    return dict(zip(ds.events["event"], ds.events["et_s"].astype(float)))

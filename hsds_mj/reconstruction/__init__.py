@@ -13,11 +13,12 @@ from scipy.interpolate import make_smoothing_spline
 
 from ..constants import R_GAS_J_MOL_K, R_TITAN_M
 from ..environment.atmosphere import gas
+from ..environment.flight import flight_frames
 from ..errors import InputError
-from ..io.dataset import read_dataset
+from ..io.dataset import event_epochs, read_dataset
+from ..retrieval import descent
 from ..scenario import load_scenario, scenario_with
-from ..trajectory.setup import flight_frames
-from . import descent, entry, merge
+from . import entry, merge
 
 __all__ = ["reconstruct", "reconstruct_dataset"]
 
@@ -102,7 +103,7 @@ def check_inputs(ds, truth: bool = False) -> None:
         raise InputError(data / "EVENTS.DAT", "events", "missing", "data/EVENTS.DAT or events.csv")
     if ds.event_file is None and not {"event", "et_s"} <= set(ds.events.columns):
         raise InputError(ds.path / "events.csv", "event/et_s", "missing", "columns event, et_s")
-    ev = entry.event_epochs(ds)
+    ev = event_epochs(ds)
     for name in REQUIRED_EVENTS:
         if name not in ev or not math.isfinite(ev[name]):
             raise InputError(ds.path / "events", name, "missing", f"the {name} event (EVENTS.DAT or events.csv)")
@@ -127,7 +128,7 @@ def reconstruct_dataset(directory) -> tuple[pd.DataFrame, dict]:
 def _reconstruct(ds) -> tuple[pd.DataFrame, dict]:
     """:func:`reconstruct_dataset` on a read and checked dataset."""
     sc = _scenario(ds)
-    ev = entry.event_epochs(ds)
+    ev = event_epochs(ds)
     env = flight_frames(sc)
     d = ds.data
     t_imp = (descent.impact_epoch(d.get("SSP_ACCI_IMPACT")) or descent.impact_epoch(d.get("HASI_PIEZO_IMPACT"))

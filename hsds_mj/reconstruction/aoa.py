@@ -11,8 +11,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from ..io.dataset import event_epochs
 from ..vehicle.aero import load_aero_database
-from .entry import event_epochs
 
 
 def _ratio_table(aero, kn=1e-3, mach=10.0):

@@ -9,7 +9,7 @@ import pandas as pd
 from scipy.interpolate import CubicHermiteSpline
 
 from ..constants import R_TITAN_M
-from .entry import event_epochs
+from ..io.dataset import event_epochs
 
 #: The descent figures cover truth altitudes below this [m] (interface_contract.md).
 DESCENT_TOP_M = 140e3
@@ -63,29 +63,6 @@ def compare(traj: pd.DataFrame, ds, out=None, info: dict | None = None) -> dict:
         "landing_latitude_deg": lat, "landing_longitude_deg": lon, **atm,
     }
     if out is not None:
-        _plots(Path(out), traj, zt, err, ev)
+        from .plots import plot_comparison
+        plot_comparison(Path(out), traj, zt, err)
     return figures
-
-
-def _plots(out: Path, traj, zt, err, ev):
-    from matplotlib.figure import Figure
-    out.mkdir(parents=True, exist_ok=True)
-    t = traj["time_from_t0_s"].to_numpy()
-    fig = Figure(figsize=(9, 7))
-    ax1, ax2 = fig.subplots(2, 1)
-    ax1.plot(t, err, lw=0.8)
-    ax1.set(xlabel="time from t0 [s]", ylabel="altitude error [m]", title="reconstructed minus truth altitude")
-    ax1.grid(alpha=0.3)
-    low = zt < DESCENT_TOP_M
-    ax2.plot(zt[low] / 1e3, 100 * err[low] / np.maximum(zt[low], REL_FLOOR_M), lw=0.8)
-    ax2.axhline(0.5, color="r", ls="--")
-    ax2.axhline(-0.5, color="r", ls="--")
-    ax2.set(xlabel="truth altitude [km]", ylabel="error / max(z, 20 km) [%]")
-    ax2.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(out / "altitude_error.png", dpi=110)
-    fig = Figure(figsize=(7, 5))
-    ax = fig.subplots()
-    ax.plot(traj["longitude_deg"], traj["latitude_deg"], lw=0.8)
-    ax.set(xlabel="longitude [deg E]", ylabel="latitude [deg]", title="reconstructed ground track")
-    fig.savefig(out / "ground_track.png", dpi=110)

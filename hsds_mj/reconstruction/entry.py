@@ -17,11 +17,10 @@ import pandas as pd
 
 from ..constants import G0_M_S2, R_GAS_J_MOL_K, R_TITAN_M
 from ..environment.atmosphere import gas
+from ..environment.flight import FlightEnvironment, entry_state_q
 from ..environment.frames import bodyfixed_to_latlonalt
 from ..environment.gravity import gravity_accel_xyz
 from ..scenario.schema import Scenario
-from ..sensing.spec import EVENT_NAMES
-from ..trajectory.setup import FlightEnvironment, entry_state_q
 
 #: CASU saturates at 10 g0 (SEED Fig. 1, FACTS §6); samples within one resolution step of it are dropped.
 CASU_LIMIT_M_S2 = 10.0 * G0_M_S2 - 0.0390625 * G0_M_S2
@@ -30,15 +29,6 @@ CASU_LIMIT_M_S2 = 10.0 * G0_M_S2 - 0.0390625 * G0_M_S2
 T_TOP_GUESS_K = 170.0
 #: Density is retrieved only where the deceleration exceeds this many of its own sigmas.
 MIN_SNR = 10.0
-
-
-def event_epochs(ds) -> dict:
-    """Event name -> ET [s] from the event file (data/EVENTS.DAT), else from events.csv."""
-    if ds.event_file is not None:
-        frame = ds.event_file[1]
-        return {EVENT_NAMES[int(c) - 1]: float(t) for c, t in zip(frame["flag1"], frame["et_s"])
-                if 1 <= int(c) <= len(EVENT_NAMES)}
-    return dict(zip(ds.events["event"], ds.events["et_s"].astype(float)))
 
 
 def axial_deceleration(data: dict, t_end_et: float | None = None, min_weight: float = 0.0) -> pd.DataFrame:

@@ -23,7 +23,7 @@ from scipy.linalg import solve_banded
 
 from ..constants import R_GAS_J_MOL_K, R_TITAN_M
 from ..environment.atmosphere import gas
-from .descent import mean_molar_mass
+from ..retrieval.descent import mean_molar_mass
 
 #: Deceleration model error near a canopy event [m/s²] over EVENT_WINDOW_S (E: a 1 Hz accelerometer
 #: under-samples a 3 s inflation, whose peak is ~1 g).

@@ -119,7 +119,7 @@ class CameraRig:
 
     def __init__(self, kind: str, fps: float):
         if kind not in CAMERAS:
-            raise InputError("<command line>", "--camera", kind, f"one of {', '.join(CAMERAS)}")
+            raise InputError("render()", "camera", kind, f"one of {', '.join(CAMERAS)}")
         self.kind, self.fps = kind, fps
         self.heading = 0.0
         self.current = None
@@ -412,34 +412,32 @@ def overlay_text(state, rate, camera, source, caption=None, width=1280):
 
 # --- the job --------------------------------------------------------------------------------------
 def load_source(source):
-    """(truth, events, bodies or None, penetration [m]) of a dataset folder, or of a scenario (a
-    Scenario, a TOML path) simulated now: 6-DoF where the engine is available, else 3-DoF."""
-    import importlib
-
-    from ..io.dataset import read_dataset
-    if isinstance(source, (str, Path)) and Path(source).is_dir():
-        ds = read_dataset(source)
-        for rel, frame in (("truth/trajectory.csv", ds.truth), ("events.csv", ds.events)):
+    """(truth, events, bodies or None, penetration [m]) of a dataset folder (read with
+    hsds_mj.io.dataset.read_dataset), a Dataset it returned, or a flown FlightResult."""
+    from ..io.dataset import Dataset, read_dataset
+    if isinstance(source, (str, Path)):
+        source = read_dataset(source)
+    if isinstance(source, Dataset):
+        for rel, frame in (("truth/trajectory.csv", source.truth), ("events.csv", source.events)):
             if frame is None:
-                raise InputError(Path(source) / rel, rel, "missing", "a dataset folder (hsds generate or simulate)")
-        return ds.truth, ds.events, ds.truth_extra.get("bodies"), float(ds.summary.get("penetration_m") or 0.12)
-    from ..pipeline import simulate
-    dof = 6 if hasattr(importlib.import_module("hsds_mj.flight6dof"), "simulate_6dof") else 3
-    result = simulate(source, dof=dof)
-    return result.truth, result.events, result.bodies, float(result.summary.get("penetration_m") or 0.12)
+                raise InputError(source.path / rel, rel, "missing", "a dataset folder (hsds generate or simulate)")
+        bodies = source.truth_extra.get("bodies")
+    else:
+        bodies = source.bodies
+    return source.truth, source.events, bodies, float(source.summary.get("penetration_m") or 0.12)
 
 
 def _window(events: dict, t_span, start_event, end_event):
-    def pick(name, default):
+    def pick(key, name, default):
         if name is None:
             return default
         if name not in events:
-            raise InputError("<command line>", "--from/--to", name, f"one of {', '.join(events)}")
+            raise InputError("render()", key, name, f"one of {', '.join(events)}")
         return events[name]
-    t_a = max(pick(start_event, t_span[0]), t_span[0])
-    t_b = min(pick(end_event, t_span[1]), t_span[1])
+    t_a = max(pick("start_event", start_event, t_span[0]), t_span[0])
+    t_b = min(pick("end_event", end_event, t_span[1]), t_span[1])
     if not t_b > t_a:
-        raise InputError("<command line>", "--from/--to", f"{start_event}..{end_event}", "a later --to than --from")
+        raise InputError("render()", "end_event", f"{start_event}..{end_event}", "an end_event later than start_event")
     return t_a, t_b
 
 
@@ -452,37 +450,49 @@ def _imageio():
     return imageio
 
 
+def check_render(source, out, *, camera: str = "chase", width: int = 1280, height: int = 720, fps: float = 30,
+                 duration_s: float | None = None, stills=None, overwrite: bool = False) -> None:
+    """Every check :func:`render` makes before it reads or flies anything (the render extra, ``out``,
+    the frame size and rate, the duration, ``stills``): an InputError naming the parameter."""
+    from ..io.files import check_apart, check_out_dir
+    _imageio()
+    out = Path(out)
+    if camera not in CAMERAS:
+        raise InputError("render()", "camera", camera, f"one of {', '.join(CAMERAS)}")
+    if out.suffix.lower() != ".mp4":
+        raise InputError("render()", "out", str(out), "a file name ending in .mp4")
+    for key, v in (("width", width), ("height", height)):
+        if int(v) != v or v < 16 or v % 2:
+            raise InputError("render()", key, v, "an even number of pixels, at least 16")
+    if not (math.isfinite(fps) and 0 < fps <= MAX_FPS):
+        raise InputError("render()", "fps", fps, f"a number in (0, {MAX_FPS:g}]")
+    if duration_s is not None and not (math.isfinite(duration_s) and 0 < duration_s * fps <= MAX_FRAMES):
+        raise InputError("render()", "duration_s", duration_s,
+                         f"seconds > 0 with at most {MAX_FRAMES} frames at {fps:g} frames per second")
+    if out.is_dir() or (out.exists() and not overwrite):
+        raise InputError(out, "out", str(out), "a new file name (or overwrite=True, --overwrite, to replace a file)")
+    if stills is not None:
+        if isinstance(source, (str, Path)):
+            check_apart(stills, source, "stills")
+        check_out_dir(stills, overwrite, "stills")
+
+
 def render(source, out, *, camera: str = "chase", width: int = 1280, height: int = 720, fps: float = 30,
            start_event: str | None = None, end_event: str | None = None, stills=None, progress: bool = False,
            duration_s: float | None = None, overwrite: bool = False) -> Path:
-    """Render the descent of ``source`` (a dataset folder, a Scenario or a scenario path) to the MP4
+    """Render the descent of ``source`` (a dataset folder, a Dataset or a flown FlightResult) to the MP4
     ``out`` (H.264); ``stills``: a folder for one PNG at every event in the window. The window runs from
     ``start_event`` to ``end_event`` (default: the whole truth). ``duration_s``: the video's length
     (default: the pacing that fits the whole mission into ``FULL_MISSION_S``). ``out`` and ``stills``
     are written whole or not at all (hsds_mj.io.files); an existing ``out`` file, or a ``stills`` folder
-    hsds-mj wrote, is replaced only with ``overwrite``. Returns ``out``."""
-    from ..io.files import check_apart, check_out_dir, write_atomic, write_folder
+    hsds-mj wrote, is replaced only with ``overwrite``. Checks first (:func:`check_render`). Returns ``out``."""
+    from ..io.files import write_atomic, write_folder
     from .replay import Replay
     from .scene import flight_bodies
 
-    imageio = _imageio()
-    out = Path(out)
-    if out.suffix.lower() != ".mp4":
-        raise InputError("<command line>", "--out", str(out), "a file name ending in .mp4")
-    for key, v in (("--width", width), ("--height", height)):
-        if int(v) != v or v < 16 or v % 2:
-            raise InputError("<command line>", key, v, "an even number of pixels, at least 16")
-    if not (math.isfinite(fps) and 0 < fps <= MAX_FPS):
-        raise InputError("<command line>", "--fps", fps, f"a number in (0, {MAX_FPS:g}]")
-    if duration_s is not None and not (math.isfinite(duration_s) and 0 < duration_s * fps <= MAX_FRAMES):
-        raise InputError("<command line>", "--duration", duration_s,
-                         f"seconds > 0 with at most {MAX_FRAMES} frames at --fps {fps:g}")
-    if out.is_dir() or (out.exists() and not overwrite):
-        raise InputError(out, "--out", str(out), "a new file name (or --overwrite to replace a file)")
-    if stills is not None:
-        if isinstance(source, (str, Path)):
-            check_apart(stills, source, "--stills")
-        check_out_dir(stills, overwrite, "--stills")
+    check_render(source, out, camera=camera, width=width, height=height, fps=fps, duration_s=duration_s,
+                 stills=stills, overwrite=overwrite)
+    imageio, out = _imageio(), Path(out)
     rig = CameraRig(camera, fps)
     truth, events_df, bodies, penetration = load_source(source)
     replay = Replay(truth, events_df, flight_bodies(), bodies=bodies, penetration_m=penetration)

@@ -19,7 +19,7 @@ from hsds_mj.constants import G0_M_S2
 from hsds_mj.errors import InputError
 from hsds_mj.io.files import check_input_file, check_name
 from hsds_mj.sensing.truth_at_sensor import QUANTITIES, TRUTH_VARIABLES
-from ..flight6dof.model import SENSOR_SITES
+from hsds_mj.vehicle.sites import SENSOR_SITES
 
 #: The packaged specs: hsds_mj/sensors -> ../sensors (one TOML file per instrument).
 DEFAULT_SPEC_DIR = Path(__file__).resolve().parents[1] / "sensors"

@@ -1,12 +1,13 @@
 """Impact of the descent module on Titan's surface: the penetration law, presets and tuning.
 
-See docs/surface.md. ``soil_force`` is a numba-compiled scalar function for the MuJoCo callback.
+See docs/surface.md. ``soil_force`` is a numba-compiled scalar function for the MuJoCo callback; the
+plots are in :mod:`hsds_mj.surface.plots`.
 """
 from hsds_mj.surface.presets import (DEFAULT_PRESET, PRESET_NAMES, load_preset_ranges, load_surface_presets,
                                      reference_conditions, resolve_surface)
 from hsds_mj.surface.soil import ImpactResult, SoilParams, simulate_impact, soil_force, soil_state
-from hsds_mj.surface.tune import TuneResult, fit_to_ranges, plot_fit, tune_impact, write_params_toml
+from hsds_mj.surface.tune import TuneResult, fit_to_ranges, tune_impact, write_params_toml
 
 __all__ = ["SoilParams", "ImpactResult", "soil_force", "soil_state", "simulate_impact", "load_surface_presets",
            "load_preset_ranges", "reference_conditions", "resolve_surface", "DEFAULT_PRESET", "PRESET_NAMES",
-           "TuneResult", "tune_impact", "fit_to_ranges", "write_params_toml", "plot_fit"]
+           "TuneResult", "tune_impact", "fit_to_ranges", "write_params_toml"]

@@ -280,7 +280,7 @@ _N_METRICS = 9
 
 
 @numba.njit(cache=True)
-def _pulse_width(a, n, dt, i_peak, level):
+def pulse_width(a, n, dt, i_peak, level):
     """Time the sampled decel ``a[:n]`` stays above ``level`` around ``i_peak``, crossings interpolated."""
     i = i_peak
     while i > 0 and a[i - 1] >= level:
@@ -326,7 +326,7 @@ def _simulate(params, mass, speed, gravity, dt, n_steps, stride, out_a, out_x, o
         i_peak = np.argmax(a[:n_first])
         metrics[r, _M_PEAK] = a[i_peak]
         metrics[r, _M_T_PEAK] = i_peak * dt
-        metrics[r, _M_WIDTH] = _pulse_width(a, n_first, dt, i_peak, 0.1 * a[i_peak])
+        metrics[r, _M_WIDTH] = pulse_width(a, n_first, dt, i_peak, 0.1 * a[i_peak])
         metrics[r, _M_XMAX] = x_max
         metrics[r, _M_XEND] = x
         metrics[r, _M_VEND] = v

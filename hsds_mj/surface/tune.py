@@ -13,9 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from scipy.optimize import least_squares
 
-from hsds_mj.constants import G0_M_S2
 from hsds_mj.errors import InputError
 from hsds_mj.surface.presets import DEFAULT_PRESET, load_surface_presets, reference_conditions
 from hsds_mj.surface.soil import ARRAY_FIELDS, FITTABLE, SoilParams, as_param_matrix, simulate_impact
@@ -97,6 +95,7 @@ def _batched_jacobian(residuals, z, lower):
 
 
 def _least_squares(residuals, z0, lower):
+    from scipy.optimize import least_squares
     return least_squares(lambda z: residuals(z[None, :])[0], z0,
                          jac=lambda z: _batched_jacobian(residuals, z, lower),
                          bounds=(lower, np.full(len(z0), np.inf)), method="trf", x_scale=1.0,
@@ -365,33 +364,4 @@ def write_params_toml(result: TuneResult, path) -> Path:
     return path
 
 
-def plot_fit(result: TuneResult, path) -> Path:
-    """Save an overlay of target and fit (in g0, against time from contact) with the residuals."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    path = Path(path)
-    tgt = result.target
-    fig, (ax, axr) = plt.subplots(2, 1, sharex=True, figsize=(8, 6), gridspec_kw={"height_ratios": [3, 1]})
-    ax.plot(tgt.time_s * 1e3, tgt.decel_m_s2 / G0_M_S2, ".", ms=2, color="0.5", label="target")
-    ax.plot(result.model_time_s * 1e3, result.model_decel_m_s2 / G0_M_S2, "-", color="C3",
-            label=f"fit ({result.surface})")
-    ax.set_xlim(tgt.time_s.min() * 1e3, tgt.time_s.max() * 1e3)
-    ax.set_ylabel("deceleration [g0]")
-    ax.legend()
-    text = "\n".join(f"{nm} = {result.values[nm]:.4g} ± {result.std_errors[nm]:.2g} ({result.status[nm]})"
-                     for nm in result.names)
-    ax.text(0.98, 0.95, text, transform=ax.transAxes, ha="right", va="top", fontsize=7)
-    axr.plot(tgt.time_s * 1e3, (tgt.decel_m_s2 - tgt.fit_m_s2) / G0_M_S2, ".", ms=2, color="C0")
-    axr.axhline(0.0, color="k", lw=0.5)
-    axr.set_xlabel("time from contact [ms]")
-    axr.set_ylabel("residual [g0]")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
-
-
-__all__ = ["TuneResult", "tune_impact", "fit_to_ranges", "write_params_toml", "plot_fit", "curve_metrics",
-           "FITTABLE"]
+__all__ = ["TuneResult", "tune_impact", "fit_to_ranges", "write_params_toml", "curve_metrics", "FITTABLE"]

@@ -30,7 +30,7 @@ P_ARM_ALT = 8      # impact-mode arming altitude [m]
 P_ATM = 9          # air grid: z0 [m], dz [m], n (the air columns start at 0)
 P_WIND = 12        # wind grid: z0 [m], dz [m], n, offset of its columns in ``air``
 P_CANOPY_TRAILS = 16  # 1: the canopy's drag in the air its line length up-wind (the train); 0: at the body
-P_SKIP_CEILING = 17   # altitude [m] above which an entry has skipped out (trajectory.setup.SKIP_OUT_MARGIN_M)
+P_SKIP_CEILING = 17   # altitude [m] above which an entry has skipped out (environment.flight.SKIP_OUT_MARGIN_M)
 N_P = 18
 
 #: Event sets of one leg (:func:`event_value`): none; the surface; entry (s0, surface, skip-out: the probe

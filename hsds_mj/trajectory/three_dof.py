@@ -1,7 +1,7 @@
 """3-DoF point-mass entry and descent over a rotating Titan (the HSDS "DTAT" upstream solution).
 
 State ``[x, y, z, vx, vy, vz, m]`` in the Titan-equatorial inertial frame of the interface epoch (see
-:mod:`hsds_mj.trajectory.setup`), SI units. Forces: zonal gravity (J2, J3) and aerodynamic drag (and lift
+:mod:`hsds_mj.environment.flight`), SI units. Forces: zonal gravity (J2, J3) and aerodynamic drag (and lift
 at a trim angle of attack) relative to the air, which co-rotates with Titan plus the scenario's winds: the
 compiled :mod:`hsds_mj.trajectory.eom` on the kernels of :mod:`hsds_mj.physics`. The canopy's drag is
 taken in the air at the canopy, its line length up-wind of the body (10-22 m above it in the descent:
@@ -29,7 +29,7 @@ from ..vehicle.configuration import DescentVehicle
 from . import eom
 from .dop853 import MAX_EVENTS, coefficients, dense_many, integrate_leg
 from .result import EVENT_ORDER, PHASES, TRUTH_COLUMNS, FlightResult
-from .setup import SKIP_OUT_MARGIN_M, FlightEnvironment, build_environment, entry_state_q, seed_streams, skip_out_error
+from ..environment.flight import SKIP_OUT_MARGIN_M, FlightEnvironment, build_environment, entry_state_q, seed_streams, skip_out_error
 
 __all__ = ["R_TITAN_M", "ThreeDof", "entry_model", "entry_state_q", "event_table", "fly_entry", "integrate",
            "simulate_3dof", "summarise", "tabulate"]

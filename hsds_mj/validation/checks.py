@@ -14,10 +14,9 @@ import numpy as np
 
 from ..environment.atmosphere import gas
 from ..errors import InputError
-from ..io.dataset import read_dataset, sha256_file
+from ..io.dataset import event_epochs, read_dataset, sha256_file
 from ..io.files import write_atomic
-from ..reconstruction import descent
-from ..reconstruction.entry import event_epochs
+from ..retrieval import descent
 from ..sensing.spec import load_sensor_specs
 
 #: A mean residual passes within this many sigmas of its noise (a false alarm per check at ~6e-7 for

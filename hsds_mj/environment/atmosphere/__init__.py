@@ -10,7 +10,6 @@ from __future__ import annotations
 from dataclasses import replace
 
 import numpy as np
-import pandas as pd
 
 from .base import AtmosphereState, AtmosphereTable
 from .gas import hydrostatic_pressure, table_from_pressure
@@ -25,8 +24,7 @@ DATAFRAME_COLUMNS = ("altitude_m", "pressure_pa", "temperature_k", "density_kg_m
                      "molar_mass_kg_mol")
 EXTRA_COLUMNS = ("gamma", "viscosity_pa_s", "mean_free_path_m", "x_ch4", "x_ar")
 
-__all__ = ["ATMOSPHERE_MODELS", "AtmosphereState", "AtmosphereTable", "atmosphere_dataframe",
-           "load_atmosphere", "plot_atmosphere"]
+__all__ = ["ATMOSPHERE_MODELS", "AtmosphereState", "AtmosphereTable", "atmosphere_dataframe", "load_atmosphere"]
 
 
 def _base(model: str) -> AtmosphereTable:
@@ -87,31 +85,10 @@ def _frozen(a: np.ndarray) -> np.ndarray:
     return a
 
 
-def atmosphere_dataframe(model: str, altitudes_m=None, **load_kwargs) -> pd.DataFrame:
-    """The model tabulated at ``altitudes_m`` [m] (default 0-1500 km every 1 km): columns
-    DATAFRAME_COLUMNS, then EXTRA_COLUMNS."""
+def atmosphere_dataframe(model: str, altitudes_m=None, **load_kwargs):
+    """The model tabulated at ``altitudes_m`` [m] (default 0-1500 km every 1 km) as a pandas DataFrame:
+    columns DATAFRAME_COLUMNS, then EXTRA_COLUMNS."""
+    import pandas as pd
     z = np.arange(0.0, 1500e3 + 1.0, 1e3) if altitudes_m is None else np.asarray(altitudes_m, float)
     state = load_atmosphere(model, **load_kwargs).at(z)
     return pd.DataFrame({c: np.asarray(getattr(state, c)) for c in DATAFRAME_COLUMNS + EXTRA_COLUMNS})
-
-
-def plot_atmosphere(df: pd.DataFrame, path) -> None:
-    """PNG quick-look of an atmosphere_dataframe: T, P, rho (log) and sound speed against altitude."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(12, 5), layout="constrained")
-    FigureCanvasAgg(fig)
-    z_km = df["altitude_m"] / 1e3
-    panels = (("temperature_k", "temperature [K]", False), ("pressure_pa", "pressure [Pa]", True),
-              ("density_kg_m3", "density [kg/m$^3$]", True), ("speed_of_sound_m_s", "sound speed [m/s]", False))
-    for i, (col, label, log) in enumerate(panels):
-        ax = fig.add_subplot(1, 4, i + 1)
-        ax.plot(df[col], z_km)
-        if log:
-            ax.set_xscale("log")
-        ax.set_xlabel(label)
-        ax.grid(True, alpha=0.3)
-        if i == 0:
-            ax.set_ylabel("altitude [km]")
-    fig.savefig(path, dpi=100)

@@ -11,8 +11,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ...physics.tables import uniform_interp_many
-
 
 @dataclass(frozen=True)
 class AtmosphereState:
@@ -51,6 +49,7 @@ class AtmosphereTable(AtmosphereState):
         """Interpolate every column at ``altitude_m`` (scalar or array). Above the table top the
         log columns continue with the scale height of the last interval; below 0 m they extrapolate
         the same way, so the probe never sees a discontinuity."""
+        from ...physics.tables import uniform_interp_many   # compiled (numba): loaded at first use
         z = np.asarray(altitude_m, dtype=float)
         flat = np.ascontiguousarray(z.reshape(-1))
         z0, dz = float(self.altitude_m[0]), float(self.altitude_m[1] - self.altitude_m[0])

@@ -13,7 +13,6 @@ hydrostatic balance.
 from __future__ import annotations
 
 import numpy as np
-from scipy.signal import lfilter
 
 #: Altitude [m] below which there are no gravity waves (ENV §6).
 GW_FLOOR_M = 60e3
@@ -24,6 +23,7 @@ GW_TAPER_M = 5e3
 def ar1_noise(n: int, step_m: float, scale_m: float, rng: np.random.Generator) -> np.ndarray:
     """n samples of a unit-variance stationary AR(1) process on a grid of step ``step_m``,
     correlation exp(-lag / scale_m)."""
+    from scipy.signal import lfilter
     phi = np.exp(-step_m / scale_m)
     w = np.sqrt(1.0 - phi**2) * rng.standard_normal(n)
     w[0] /= np.sqrt(1.0 - phi**2)

@@ -13,14 +13,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..constants import OMEGA_TITAN_RAD_S
-from ..environment.atmosphere import AtmosphereTable, load_atmosphere
-from ..environment.frames import enu_matrix, relative_to_bodyfixed
-from ..environment.rotation import eme2000_to_bodyfixed_matrix, eme2000_to_q_matrix
-from ..environment.timescales import utc_to_et
-from ..environment.winds import WindModel, load_winds
 from ..errors import InputError
 from ..scenario.schema import Scenario
 from ..vehicle.aero import AeroDatabase, load_aero_database
+from .atmosphere import AtmosphereTable, load_atmosphere
+from .frames import relative_to_bodyfixed
+from .rotation import eme2000_to_bodyfixed_matrix, eme2000_to_q_matrix
+from .timescales import utc_to_et
+from .winds import WindModel, load_winds
 
 #: An entry whose probe climbs this far above its interface altitude before s0 has skipped out [m].
 SKIP_OUT_MARGIN_M = 1000.0
@@ -94,11 +94,6 @@ def entry_state_q(scenario: Scenario, env: FlightEnvironment) -> tuple[np.ndarra
     r_q = m.T @ np.asarray(r_bf)
     v_q = m.T @ np.asarray(v_bf) + np.cross([0.0, 0.0, env.omega_rad_s], r_q)
     return r_q, v_q
-
-
-def local_enu_in_q(env: FlightEnvironment, t_s: float, lat_deg: float, lon_deg: float) -> np.ndarray:
-    """Rows: east, north, up unit vectors expressed in the Q frame."""
-    return enu_matrix(lat_deg, lon_deg) @ env.bodyfixed_from_q(t_s)
 
 
 def skip_out_error(scenario: Scenario, time_s: float) -> InputError:

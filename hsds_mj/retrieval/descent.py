@@ -10,8 +10,6 @@ from __future__ import annotations
 
 import numpy as np
 import pandas as pd
-from scipy.interpolate import make_smoothing_spline
-from scipy.special import log_ndtr
 
 from ..constants import M_AR_KG_MOL, M_CH4_KG_MOL, M_N2_KG_MOL, R_GAS_J_MOL_K
 from ..environment.atmosphere import gas
@@ -48,6 +46,7 @@ def impact_epoch(frame: pd.DataFrame) -> float | None:
 def censored_means(y, sigma, groups, lower=0.0, iterations=40):
     """Per group, the maximum-likelihood mean of Gaussian samples clipped at ``lower`` (EM for the
     Tobit model) and its sigma. Returns (group ids, mean, sigma of the mean)."""
+    from scipy.special import log_ndtr
     ids, inv = np.unique(groups, return_inverse=True)
     n = np.bincount(inv).astype(float)
     cens = y <= lower
@@ -98,6 +97,7 @@ def surface_pressure(ppi: pd.DataFrame, t_impact: float, window_s: float = 60.0)
 
 def temperature_profile(tem: pd.DataFrame):
     """Smoothing spline (GCV) of HASI TEM (both channels, weights 1/sigma²) as a function of ET."""
+    from scipy.interpolate import make_smoothing_spline
     f = tem.groupby(tem["et_s"].round(6)).agg(value=("value", "mean"), sigma=("sigma", "mean")).reset_index()
     x0 = float(f["et_s"].iloc[0])
     spl = make_smoothing_spline(f["et_s"].to_numpy() - x0, f["value"].to_numpy(), w=1.0 / f["sigma"].to_numpy() ** 2)
@@ -107,6 +107,7 @@ def temperature_profile(tem: pd.DataFrame):
 def composition(data: dict):
     """(x_ch4(t), x_ar(t)) from the GCMS N2, CH4, Ar files, normalised to their sum (so the 1 %
     noise common to the three cancels in M) and smoothed; constant outside the GCMS span."""
+    from scipy.interpolate import make_smoothing_spline
     n2, ch4, ar = (data[k].set_index("et_s")["value"] for k in ("GCMS_N2", "GCMS_CH4", "GCMS_AR"))
     df = pd.concat({"n2": n2, "ch4": ch4, "ar": ar}, axis=1).dropna()
     tot = df.sum(axis=1)

@@ -126,3 +126,22 @@ def test_campaign_and_generate_from_campaign_replays_run_k(tmp_path):
         assert summary[key] == runs.loc[1, key]
     bad = hsds("generate", "--from-campaign", camp, "--run", 1, "--seed", 3, "--out", tmp_path / "x")
     assert bad.returncode == 2 and "--seed" in bad.stderr and not (tmp_path / "x").exists()
+
+
+@pytest.mark.parametrize("argv, flag", [
+    (["simulate", "--samples", "-1"], "'--samples'"),
+    (["campaign", "--runs", "0", "--out", "c"], "'--runs'"),
+    (["campaign", "--runs", "2", "--workers", "0", "--out", "c"], "'--workers'"),
+    (["render", "--out", "v.mp4", "--duration", "1e12"], "'--duration'"),
+    (["render", "--out", "v.mp4", "--camera", "orbit"], "'--camera'"),
+])
+def test_library_errors_name_the_flag_the_user_gave(tmp_path, monkeypatch, capsys, argv, flag):
+    """Library errors name the Python parameter; the command line turns it into its own flag."""
+    from hsds_mj.cli import main
+    if argv[0] == "render":
+        pytest.importorskip("imageio_ffmpeg", reason="the render extra checks come first")
+    monkeypatch.chdir(tmp_path)
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "<command line>" in err and flag in err and len(err.strip().splitlines()) == 1, err
+    assert not any(tmp_path.iterdir())

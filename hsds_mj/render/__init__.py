@@ -6,7 +6,7 @@ from __future__ import annotations
 
 
 def render(source, out, **kwargs):
-    """Render ``source`` (a dataset folder, a Scenario or a scenario path) to the MP4 ``out``; see
+    """Render ``source`` (a dataset folder, a Dataset or a flown FlightResult) to the MP4 ``out``; see
     :func:`hsds_mj.render.video.render` for the keywords."""
     from .video import render as _render
     return _render(source, out, **kwargs)

@@ -233,7 +233,7 @@ def _reconstruct(ds) -> tuple[pd.DataFrame, dict]:
     lat, lon, _, _ = merge.drift(grid, lat0, lon0, u0, v0, u_wind, w, drag, z, env.terrain_height_m, env.omega_rad_s)
     # atmosphere along the trajectory
     ent = fa[fa["et_s"] < grid[0]]
-    mean_m = float(descent.mean_molar_mass(xch4_fn(tb[0]), xar_fn(tb[0])))   # held above the GCMS (E)
+    mean_m = float(gas.molar_mass(xch4_fn(tb[0]), xar_fn(tb[0])))   # held above the GCMS (E)
     ent_atm = entry.entry_atmosphere(arc, sc, ev, mean_m, float(xch4_fn(tb[0])),
                                      np.interp(arc.et_s, acc["et_s"], acc["sigma_m_s2"]))
     traj = pd.DataFrame({
@@ -255,7 +255,7 @@ def _reconstruct(ds) -> tuple[pd.DataFrame, dict]:
     temp[in_desc] = temp_fn(t[in_desc])
     xc = np.where(in_desc, xch4_fn(t), xch4_fn(tb[0]))
     xa = np.where(in_desc, xar_fn(t), xar_fn(tb[0]))
-    mm = descent.mean_molar_mass(xc, xa)
+    mm = gas.molar_mass(xc, xa)
     rho = p * mm / (gas.compressibility(temp, p, xc, xa) * R_GAS_J_MOL_K * temp)
     rho[in_entry] = np.exp(np.interp(t[in_entry], ent_atm["et_s"], np.log(ent_atm["density_kg_m3"])))
     traj["pressure_pa"], traj["temperature_k"], traj["density_kg_m3"], traj["molar_mass_kg_mol"] = p, temp, rho, mm

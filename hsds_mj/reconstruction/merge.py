@@ -23,7 +23,6 @@ from scipy.linalg import solve_banded
 
 from ..constants import R_GAS_J_MOL_K, R_TITAN_M
 from ..environment.atmosphere import gas
-from ..retrieval.descent import mean_molar_mass
 
 #: Deceleration model error near a canopy event [m/s²] over EVENT_WINDOW_S (E: a 1 Hz accelerometer
 #: under-samples a 3 s inflation, whose peak is ~1 g).
@@ -93,7 +92,7 @@ def fuse_descent(grid, accel, sigma_accel, event_mask, config, temp_k, x_ch4, x_
     q = np.asarray(lnp_init, float).copy()
     has_a = np.isfinite(accel) & ~event_mask
     a_fill = np.interp(grid, grid[np.isfinite(accel)], accel[np.isfinite(accel)])
-    mm = mean_molar_mass(x_ch4, x_ar)
+    mm = gas.molar_mass(x_ch4, x_ar)
 
     def scale_height(z, q):
         p = np.exp(q)

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from ..constants import M_AR_KG_MOL, M_CH4_KG_MOL, M_N2_KG_MOL, R_GAS_J_MOL_K
+from ..constants import R_GAS_J_MOL_K
 from ..environment.atmosphere import gas
 
 HPA = 100.0
@@ -121,11 +121,6 @@ def composition(data: dict):
     return (lambda tt: np.interp(tt, t, out[0])), (lambda tt: np.interp(tt, t, out[1]))
 
 
-def mean_molar_mass(x_ch4, x_ar):
-    """Mean molar mass [kg/mol] of N2 + CH4 + Ar (constants: CIAAW)."""
-    return (1.0 - x_ch4 - x_ar) * M_N2_KG_MOL + x_ch4 * M_CH4_KG_MOL + x_ar * M_AR_KG_MOL
-
-
 def hydrostatic_altitude(et_s, ln_p, temp_k, x_ch4, x_ar, ln_p_surface, t_impact, terrain_m=0.0):
     """Altitude above the surface [m] at the epochs ``et_s`` (ascending, all before the impact) from
     z(impact) = 0 and dz = Z R T / (M g) d ln p (trapezoid), g at the iterated altitude."""
@@ -134,7 +129,7 @@ def hydrostatic_altitude(et_s, ln_p, temp_k, x_ch4, x_ar, ln_p_surface, t_impact
     tk = np.append(temp_k, temp_k[-1])
     xc, xa = np.append(x_ch4, x_ch4[-1]), np.append(x_ar, x_ar[-1])
     p = np.exp(lp)
-    h_fac = gas.compressibility(tk, p, xc, xa) * R_GAS_J_MOL_K * tk / mean_molar_mass(xc, xa)
+    h_fac = gas.compressibility(tk, p, xc, xa) * R_GAS_J_MOL_K * tk / gas.molar_mass(xc, xa)
     z = np.zeros(len(t))
     for _ in range(3):
         hgt = h_fac / gas.gravity(z + terrain_m)

@@ -375,10 +375,11 @@ FLAGS = {"out": "--out", "out_dir": "--out", "overwrite": "--overwrite", "mass_k
          "speed_m_s": "--speed-m-s", "duration_s": "--duration-s", "stills": "--stills", "drift_m_s": "--drift-m-s",
          "tilt_deg": "--tilt-deg", "tilt_azimuth_deg": "--tilt-azimuth-deg", "spin_rpm": "--spin-rpm",
          "camera": "--camera", "width": "--width", "height": "--height", "fps": "--fps", "runs": "--runs",
-         "workers": "--workers", "scheduler": "--scheduler", "batch": "--batch", "threads": "--threads"}
+         "workers": "--workers", "scheduler": "--scheduler", "batch": "--batch", "threads": "--threads",
+         "surface": "--surface", "fit": "--fit"}
 #: The same, where a command's flag differs from the one in FLAGS.
 COMMAND_FLAGS = {"render": {"duration_s": "--duration", "start_event": "--from", "end_event": "--to"},
-                 "simulate": {"n": "--samples"}, "generate": {"k": "--run"}}
+                 "simulate": {"n": "--samples"}, "generate": {"k": "--run"}, "calibrate": {"targets": "--target"}}
 #: Optional packages -> the extra that installs them.
 EXTRAS = {"imageio": "render", "imageio_ffmpeg": "render", "dask": "distributed", "distributed": "distributed"}
 

@@ -437,7 +437,7 @@ def _window(events: dict, t_span, start_event, end_event):
     t_a = max(pick("start_event", start_event, t_span[0]), t_span[0])
     t_b = min(pick("end_event", end_event, t_span[1]), t_span[1])
     if not t_b > t_a:
-        raise InputError("render()", "end_event", f"{start_event}..{end_event}", "an end_event later than start_event")
+        raise InputError("render()", "end_event", f"{start_event}..{end_event}", "an end event later than the start event")
     return t_a, t_b
 
 
@@ -452,8 +452,9 @@ def _imageio():
 
 def check_render(source, out, *, camera: str = "chase", width: int = 1280, height: int = 720, fps: float = 30,
                  duration_s: float | None = None, stills=None, overwrite: bool = False) -> None:
-    """Every check :func:`render` makes before it reads or flies anything (the render extra, ``out``,
-    the frame size and rate, the duration, ``stills``): an InputError naming the parameter."""
+    """Every check :func:`render` makes before it reads anything (the render extra, the camera, ``out``, the
+    frame size and rate, the duration, ``stills``): an InputError naming the parameter. ``hsds render``
+    runs them before it flies a scenario."""
     from ..io.files import check_apart, check_out_dir
     _imageio()
     out = Path(out)

@@ -13,7 +13,7 @@ from .trajectory.result import FlightResult
 
 
 def resolve_scenario(scenario=None, *, seed: int | None = None, dof: int | None = None) -> Scenario:
-    """A Scenario from a Scenario, a path or None (the packaged default), with ``seed`` and ``dof`` overriding its own."""
+    """A Scenario from a Scenario, a path or None (the packaged default); ``seed`` and ``dof`` override its own."""
     sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
     over = {}
     if seed is not None:

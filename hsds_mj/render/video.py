@@ -437,7 +437,8 @@ def _window(events: dict, t_span, start_event, end_event):
     t_a = max(pick("start_event", start_event, t_span[0]), t_span[0])
     t_b = min(pick("end_event", end_event, t_span[1]), t_span[1])
     if not t_b > t_a:
-        raise InputError("render()", "end_event", f"{start_event}..{end_event}", "an end event later than the start event")
+        raise InputError("render()", "end_event", f"{start_event}..{end_event}",
+                         "an end event later than the start event")
     return t_a, t_b
 
 

@@ -29,7 +29,8 @@ from ..vehicle.configuration import DescentVehicle
 from . import eom
 from .dop853 import MAX_EVENTS, coefficients, dense_many, integrate_leg
 from .result import EVENT_ORDER, PHASES, TRUTH_COLUMNS, FlightResult
-from ..environment.flight import SKIP_OUT_MARGIN_M, FlightEnvironment, build_environment, entry_state_q, seed_streams, skip_out_error
+from ..environment.flight import (SKIP_OUT_MARGIN_M, FlightEnvironment, build_environment, entry_state_q, seed_streams,
+                                  skip_out_error)
 
 __all__ = ["R_TITAN_M", "ThreeDof", "entry_model", "entry_state_q", "event_table", "fly_entry", "integrate",
            "simulate_3dof", "summarise", "tabulate"]

@@ -9,6 +9,13 @@ Scripted use::
 
 ``import hsds_mj`` loads nothing heavy: each function below is imported from its module at first use
 (PEP 562), so reading a dataset never loads MuJoCo, numba or matplotlib.
+
+The house, top down: ``cli`` (the only face: argparse, flags, exit codes); the jobs ``pipeline``,
+``campaign``, ``calibration``, ``reconstruction``, ``validation``, ``render``; the flights and sensors
+``trajectory`` (3-DoF), ``flight6dof`` (MuJoCo), ``sensing``, and ``retrieval`` (what the validation and the
+reconstruction both retrieve from measurements); the foundations ``environment`` (air, winds, frames, the
+flight environment), ``vehicle``, ``surface``, ``physics`` (compiled kernels), ``scenario``, ``io``,
+``constants``, ``errors``. Plots live in companion ``plots`` modules, imported when a plot is drawn.
 """
 import importlib
 

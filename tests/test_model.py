@@ -13,7 +13,7 @@ from hsds_mj.flight6dof.model import (BODIES, HULL_PATH, LINES, MASS_SCALED, MOD
 from hsds_mj.render import scene
 from hsds_mj.render.replay import APEX_BELOW_COM_M, COVER_BRIDLE, LINE_M, RISER_ATTACH
 from hsds_mj.scenario import load_scenario, scenario_with
-from hsds_mj.trajectory.setup import build_environment
+from hsds_mj.environment.flight import build_environment
 
 
 def _flight_model(sc):

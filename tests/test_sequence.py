@@ -65,7 +65,7 @@ def test_event_names_elsewhere_are_the_sequences():
 
 
 def test_the_3dof_fires_every_timer_and_writes_the_phase_names():
-    from hsds_mj.trajectory.setup import build_environment, seed_streams
+    from hsds_mj.environment.flight import build_environment, seed_streams
     from hsds_mj.trajectory.three_dof import event_table, tabulate
     sc = scenario_with(load_scenario(), **{"simulation.output_rate_hz": 1.0})
     env = build_environment(sc, seed_streams(sc.info.master_seed))

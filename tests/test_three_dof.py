@@ -11,9 +11,9 @@ from hsds_mj.physics.canopy import canopy_drag_area_m2, wake_factor
 from hsds_mj.scenario import load_scenario, scenario_with
 from hsds_mj.trajectory import eom
 from hsds_mj.trajectory import three_dof as td
+from hsds_mj.environment.flight import build_environment
 from hsds_mj.sequence import EVENT_NAMES
 from hsds_mj.trajectory.result import TRUTH_COLUMNS
-from hsds_mj.trajectory.setup import build_environment
 from hsds_mj.vehicle.configuration import disk_area_m2
 
 @pytest.fixture(scope="module")

@@ -20,7 +20,7 @@ from hsds_mj.io.files import check_name
 from hsds_mj.io.toml import read_toml
 from hsds_mj.sensing.truth_at_sensor import QUANTITIES, TRUTH_VARIABLES
 from hsds_mj.sequence import EVENT_NAMES, PHASE_NAMES
-from ..flight6dof.model import SENSOR_SITES
+from hsds_mj.vehicle.sites import SENSOR_SITES
 
 #: The packaged specs: hsds_mj/sensors -> ../sensors (one TOML file per instrument).
 DEFAULT_SPEC_DIR = Path(__file__).resolve().parents[1] / "sensors"

@@ -17,13 +17,14 @@ from pathlib import Path
 from tqdm import tqdm
 
 from .. import __version__
+from ..environment.flight import seed_streams
 from ..errors import InputError, SimulationError
 from ..io.files import MARKER, MARKER_TEXT, check_writable
 from ..pipeline import fly, preflight, resolve_scenario, write_flown
 from ..scenario import scenario_to_dict, scenario_with
 from ..scenario.schema import Scenario
+from ..sequence import Phase
 from ..trajectory.dispersions import dispersed_scenario, draw_inputs, sample_seed
-from ..environment.flight import seed_streams
 from .store import (CAMPAIGN_FILE, OUTPUT_COLUMNS, consolidate, finished_runs, input_column, load_runs,
                     read_campaign_file, run_schema, write_campaign_file, write_part)
 from .summary import write_summary
@@ -53,7 +54,7 @@ def _drawn(scenario: Scenario, root, k: int) -> tuple[dict, Scenario | None]:
 
 
 def _forced_failure() -> SimulationError:
-    return SimulationError(0.0, "entry", "forced failure (run_campaign fail_runs test hook)")
+    return SimulationError(0.0, Phase.ENTRY.label, "forced failure (run_campaign fail_runs test hook)")
 
 
 def _flown(row: dict, sck: Scenario, result, dataset_dir: str | None) -> dict:

@@ -19,7 +19,7 @@ flight environment), ``vehicle``, ``surface``, ``physics`` (compiled kernels), `
 """
 import importlib
 
-__version__ = "0.1.0"
+from .version import __version__
 
 #: The package's functions -> the module that defines each (relative to hsds_mj).
 _HOMES = {"generate": "pipeline", "simulate": "pipeline", "simulate_samples": "pipeline",

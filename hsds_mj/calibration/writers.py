@@ -5,7 +5,7 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
-from .. import __version__
+from ..version import __version__
 from ..io.dataset import json_bytes
 from ..io.files import write_folder
 from ..io.toml import dumps_toml

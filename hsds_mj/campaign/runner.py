@@ -16,7 +16,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from .. import __version__
+from ..version import __version__
 from ..environment.flight import seed_streams
 from ..errors import InputError, SimulationError
 from ..io.files import MARKER, MARKER_TEXT, check_writable

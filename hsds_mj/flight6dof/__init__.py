@@ -14,8 +14,9 @@ from ..scenario.schema import Scenario
 from ..trajectory.result import FlightResult
 from ..trajectory.setup import FlightEnvironment
 from ..trajectory.three_dof import event_table, summarise
-from .mission import Mission, Timesteps
+from .mission import Mission
 from .model import FlightModel, Params
+from .schedule import Timesteps
 from .truth import frames, impact_frames
 
 __all__ = ["FlightModel", "Mission", "Params", "Timesteps", "simulate_6dof", "result_of"]

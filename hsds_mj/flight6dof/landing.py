@@ -8,8 +8,8 @@ import math
 import numpy as np
 
 from ..surface.soil import _pulse_width
-from .mission import FINE_COLUMNS, Mission
-from .truth import C_QPOS, C_QVEL, C_T
+from .mission import Mission
+from .recorder import C_QPOS, C_QVEL, C_T, FINE_COLUMNS
 
 _C = {name: k for k, name in enumerate(FINE_COLUMNS)}
 

@@ -15,10 +15,12 @@ from ..scenario import load_scenario, scenario_with
 from ..scenario.schema import Scenario
 from ..surface import reference_conditions
 from . import callback as cb
+from .events import STABILISER
 from .landing import dm_axis, landing_motion, pulse_metrics, tilt_deg
-from .mission import STABILISER, Mission, Timesteps
+from .mission import Mission
 from .model import DM, STAB
-from .truth import C_QPOS, C_QVEL, C_T
+from .recorder import C_QPOS, C_QVEL, C_T
+from .schedule import Timesteps
 
 START_S = 1000.0          # mission clock at the drop [s]; arbitrary, after every timer
 CLEARANCE_M = 0.02        # foredome apex above the surface at the start [m]
@@ -75,7 +77,7 @@ class TouchdownResult:
         """The sampled motion from first contact: time, CoM east/north/up from the first-contact point,
         speed, tilt from the surface normal, body rate [s, m, m/s, deg, rad/s]."""
         m = self.mission
-        rec = np.array(m.rec)
+        rec = m.recorder.array()
         t = rec[:, C_T] - m.times["impact"]
         keep = t >= 0.0
         p0, n = m.plane
@@ -95,7 +97,7 @@ def touchdown_state(m: Mission) -> dict:
     (east, north) and ``speed_m_s`` (down) [m/s] in the surface axes, ``tilt_deg`` and ``tilt_azimuth_deg``
     (the axis' lean and its compass azimuth) [deg], ``spin_rpm`` about the axis, ``mass_kg``. From the last
     record before the contact, or the first one if none is (records are ~1 ms apart there)."""
-    rec = np.array(m.rec)
+    rec = m.recorder.array()
     i = max(int(np.searchsorted(rec[:, C_T], m.times["impact"])) - 1, 0)
     q, v = rec[i, C_QPOS:C_QPOS + 7], rec[i, C_QVEL:C_QVEL + 6]
     e, north, n = Mission.surface_axes(m.plane[1]).T
@@ -177,10 +179,10 @@ def touchdown(scenario: Scenario | None = None, *, surface: str | None = None, p
     m.park(STAB)
     mass = state["mass_kg"]
     if mass is not None:
-        m.fm.set_mass(DM, mass, 0.0, m.m.body_inertia[m.fm.body_id["dm"]] * mass / m.fm.physical_mass(DM))
+        m.fm.set_mass(DM, mass, 0.0, m.m.body_inertia[m.dm.id] * mass / m.fm.physical_mass(DM))
         m.fm.commit()
     if not aero:
-        m.fm.table[m.fm.body(DM) + cb.B_AERO_ON] = 0.0
+        m.fm.table[m.dm.table + cb.B_AERO_ON] = 0.0
     apex_below_com = m.fm.soil.nose_radius_m - m.fm.dome_center_x
     m.place_train(apex_below_com + CLEARANCE_M, state["speed_m_s"], tilt_deg=state["tilt_deg"],
                   spin_rpm=state["spin_rpm"], drift_m_s=tuple(state["drift_m_s"]),

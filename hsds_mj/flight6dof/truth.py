@@ -1,4 +1,5 @@
-"""Truth, bodies, loads and sensor-site frames of a 6-DoF mission, from its per-sample records."""
+"""Truth, bodies, loads and sensor-site frames of a 6-DoF mission, from its per-sample records (recorder.py
+layout); the truth through the engines' one builder, :func:`hsds_mj.trajectory.truth.truth_table`."""
 from __future__ import annotations
 
 import math
@@ -8,26 +9,12 @@ import pandas as pd
 
 from ..environment.frames import bodyfixed_to_latlonalt
 from ..surface.soil import PENETROMETER_SENSOR_MASS_KG
-from ..trajectory.result import PHASES, TRUTH_COLUMNS
+from ..trajectory.truth import inertial_states, truth_table
 from . import callback as cb
-from .mission import FINE_COLUMNS
-from .model import BODIES, LINES, SENSOR_SITES
-
-NB = len(BODIES)
-# record layout (Mission.record)
-C_T, C_PHASE, C_MASS = 0, 1, 2
-C_O = 3
-C_R = 6
-C_QPOS = 15
-C_QVEL = C_QPOS + 7 * NB
-C_QACC = C_QVEL + 6 * NB
-C_UD = C_QACC + 6 * NB
-N_UD = cb.N_UD_RECORD
-C_CONTACT = C_UD + N_UD
-C_APEX = C_CONTACT + 2
-C_F = C_APEX + 1
-C_PARKED = C_F + 3
-N_REC = C_PARKED + NB
+from .events import SURFACE
+from .model import LINES, SENSOR_SITES
+from .recorder import C_APEX, C_CONTACT, C_F, C_MASS, C_O, C_PARKED, C_PHASE, C_QACC, C_QPOS, C_QVEL, C_R, C_T, C_UD, \
+    FINE_COLUMNS, N_UD
 
 
 def _quat_to_mat(q):
@@ -47,7 +34,7 @@ def _mat_to_quat(r):
 
 def frames(mission) -> dict:
     """truth (contract columns), bodies, loads and sites DataFrames of a flown Mission."""
-    rec = np.array(mission.rec)
+    rec = mission.recorder.array()
     env = mission.env
     t = rec[:, C_T]
     phase = rec[:, C_PHASE].astype(int)
@@ -63,53 +50,36 @@ def frames(mission) -> dict:
         return np.einsum("nji,nj->ni", rwb, v_w)
 
     # DM centre of mass
-    r_bf = to_bf(qpos[:, 0:3]) + o
-    v_bf = to_bf(qvel[:, 0:3])
-    lat, lon, h = bodyfixed_to_latlonalt(r_bf)
-    m_qbf = env.bodyfixed_from_q(t)
-    r_q = np.einsum("nji,nj->ni", m_qbf, r_bf)
-    v_in_bf = v_bf + np.cross([0.0, 0.0, env.omega_rad_s], r_bf)
-    v_q = np.einsum("nji,nj->ni", m_qbf, v_in_bf)
-    r_eme, v_eme = r_q @ env.q_from_eme, v_q @ env.q_from_eme
-    rot_dm = _quat_to_mat(qpos[:, 3:7])
+    dm = mission.dm
+    r_bf = to_bf(qpos[:, dm.qposadr:dm.qposadr + 3]) + o
+    v_bf = to_bf(qvel[:, dm.dofadr:dm.dofadr + 3])
+    _, _, h = bodyfixed_to_latlonalt(r_bf)
+    r_q, v_q = inertial_states(env, t, r_bf, v_bf)
+    rot_dm = _quat_to_mat(qpos[:, dm.qposadr + 3:dm.qposadr + 7])
     f_b = np.einsum("nji,nj->ni", rot_dm, rec[:, C_F:C_F + 3])     # specific force, DM axes
     up = r_bf / np.linalg.norm(r_bf, axis=1, keepdims=True)
-    st = env.atmosphere.at(h)
-    we, wn, wu = env.winds.enu(h)
-    surface = phase == 5
-    truth = pd.DataFrame({
-        "et_s": env.et0_s + t, "time_from_t0_s": t - t0,
-        "phase": [PHASES[p][0] for p in phase],
-        "altitude_m": h - env.terrain_height_m, "latitude_deg": lat, "longitude_deg": lon,
-        "x_eme2000_m": r_eme[:, 0], "y_eme2000_m": r_eme[:, 1], "z_eme2000_m": r_eme[:, 2],
-        "vx_eme2000_m_s": v_eme[:, 0], "vy_eme2000_m_s": v_eme[:, 1], "vz_eme2000_m_s": v_eme[:, 2],
-        "airspeed_m_s": ud[:, cb.U_AIRSPEED], "vertical_speed_m_s": np.sum(v_bf * up, axis=1),
-        "mach": np.where(surface, 0.0, ud[:, cb.U_MACH]),
-        "dynamic_pressure_pa": np.where(surface, 0.0, ud[:, cb.U_Q]),
-        "axial_accel_m_s2": f_b[:, 0], "aoa_deg": np.degrees(ud[:, cb.U_AOA]),
-        "spin_rate_rpm": qvel[:, 3] * 30.0 / math.pi,
-        "lateral_accel_y_m_s2": f_b[:, 1], "lateral_accel_z_m_s2": f_b[:, 2],
-        "pressure_pa": st.pressure_pa, "temperature_k": st.temperature_k, "density_kg_m3": st.density_kg_m3,
-        "speed_of_sound_m_s": st.speed_of_sound_m_s, "molar_mass_kg_mol": st.molar_mass_kg_mol,
-        "x_ch4": st.x_ch4, "x_ar": st.x_ar, "wind_east_m_s": we, "wind_north_m_s": wn, "wind_up_m_s": wu,
-        "terrain_height_m": env.terrain_height_m, "mass_kg": rec[:, C_MASS], "knudsen": ud[:, cb.U_KN],
-        "ground_speed_m_s": np.linalg.norm(v_bf, axis=1),
-    })[list(TRUTH_COLUMNS)]
+    surface = phase == SURFACE
+    truth = truth_table(env, t, t0, phase, r_bf, r_q, v_q, h, airspeed=ud[:, cb.U_AIRSPEED],
+                        vertical_speed=np.sum(v_bf * up, axis=1), mach=np.where(surface, 0.0, ud[:, cb.U_MACH]),
+                        dynamic_pressure=np.where(surface, 0.0, ud[:, cb.U_Q]), axial_accel=f_b[:, 0],
+                        lateral_accel_y=f_b[:, 1], lateral_accel_z=f_b[:, 2], aoa_deg=np.degrees(ud[:, cb.U_AOA]),
+                        spin_rpm=qvel[:, dm.dofadr + 3] * 30.0 / math.pi, wind_enu=env.winds.enu(h),
+                        mass=rec[:, C_MASS], knudsen=ud[:, cb.U_KN], ground_speed=np.linalg.norm(v_bf, axis=1))
 
     # every body: Titan-fixed position and velocity, attitude relative to Titan-fixed axes, body rates
     rows = []
-    for i, name in enumerate(BODIES):
-        p_bf = to_bf(qpos[:, 7 * i:7 * i + 3]) + o
-        vb = to_bf(qvel[:, 6 * i:6 * i + 3])
-        q_bf = _mat_to_quat(np.einsum("nji,njk->nik", rwb, _quat_to_mat(qpos[:, 7 * i + 3:7 * i + 7])))
-        w = qvel[:, 6 * i + 3:6 * i + 6]
+    for b in mission.bodies:
+        p_bf = to_bf(qpos[:, b.qposadr:b.qposadr + 3]) + o
+        vb = to_bf(qvel[:, b.dofadr:b.dofadr + 3])
+        q_bf = _mat_to_quat(np.einsum("nji,njk->nik", rwb, _quat_to_mat(qpos[:, b.qposadr + 3:b.qposadr + 7])))
+        w = qvel[:, b.dofadr + 3:b.dofadr + 6]
         rows.append(pd.DataFrame({
-            "et_s": env.et0_s + t, "time_from_t0_s": t - t0, "body": name,
+            "et_s": env.et0_s + t, "time_from_t0_s": t - t0, "body": b.name,
             "x_bodyfixed_m": p_bf[:, 0], "y_bodyfixed_m": p_bf[:, 1], "z_bodyfixed_m": p_bf[:, 2],
             "vx_bodyfixed_m_s": vb[:, 0], "vy_bodyfixed_m_s": vb[:, 1], "vz_bodyfixed_m_s": vb[:, 2],
             "qw": q_bf[:, 0], "qx": q_bf[:, 1], "qy": q_bf[:, 2], "qz": q_bf[:, 3],
             "wx_rad_s": w[:, 0], "wy_rad_s": w[:, 1], "wz_rad_s": w[:, 2],
-            "parked": rec[:, C_PARKED + i].astype(bool)}))
+            "parked": rec[:, C_PARKED + b.index].astype(bool)}))
     bodies = pd.concat(rows, ignore_index=True)
 
     loads = pd.DataFrame({"et_s": env.et0_s + t, "time_from_t0_s": t - t0})
@@ -117,7 +87,7 @@ def frames(mission) -> dict:
         loads[f"{name[2:]}_line_tension_n"] = ud[:, cb.U_TENSION + j]
     loads["contact_normal_n"] = rec[:, C_CONTACT]
     loads["contact_tangential_n"] = rec[:, C_CONTACT + 1]
-    loads["soil_force_n"] = ud[:, cb.U_SOIL_F] * (rec[:, C_PHASE] == 5) * (t < mission.crater_time())
+    loads["soil_force_n"] = ud[:, cb.U_SOIL_F] * (rec[:, C_PHASE] == SURFACE) * (t < mission.crater_time())
     loads["penetration_m"] = -rec[:, C_APEX]
     loads["canopy_drag_pilot_n"] = ud[:, cb.U_DRAG]
     loads["canopy_drag_main_n"] = ud[:, cb.U_DRAG + 1]
@@ -125,8 +95,8 @@ def frames(mission) -> dict:
 
     # specific force at each sensor site, sensor axes = DM axes: f + alpha x s + w x (w x s)
     sites = pd.DataFrame({"et_s": env.et0_s + t, "time_from_t0_s": t - t0})
-    w = qvel[:, 3:6]
-    alpha = qacc[:, 3:6]
+    w = qvel[:, dm.dofadr + 3:dm.dofadr + 6]
+    alpha = qacc[:, dm.dofadr + 3:dm.dofadr + 6]
     m = mission.m
     for name in SENSOR_SITES:
         s = m.site_pos[mission.fm.site_id[name]]
@@ -162,7 +132,7 @@ def impact_frames(mission, sites: pd.DataFrame) -> dict:
                            "penetration_m": f[:, c["penetration_m"]], "penetrometer_force_n": acc_e})
     ssp = pd.DataFrame({"time_from_impact_s": tau, "acc_e_force_n": acc_e,
                         "acc_i_m_s2": f[:, c["ssp_acci_fx_m_s2"]]})
-    t_rec = np.array(mission.rec)[:, C_T] - t_imp
+    t_rec = mission.recorder.array()[:, C_T] - t_imp
     i0 = max(int(np.searchsorted(t_rec, -0.5, side="right")) - 1, 0)
     i1 = int(np.searchsorted(t_rec, 5.5, side="left")) + 1
     win = np.zeros(len(t_rec), bool)

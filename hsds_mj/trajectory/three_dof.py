@@ -21,21 +21,20 @@ import pandas as pd
 from scipy.optimize import minimize_scalar
 
 from ..constants import R_TITAN_M
-from ..environment.frames import bodyfixed_to_latlonalt
 from ..errors import SimulationError
 from ..physics.air import air_columns, wind_columns
 from ..scenario.schema import Scenario
 from ..vehicle.configuration import DescentVehicle
 from . import eom
 from .dop853 import MAX_EVENTS, coefficients, dense_many, integrate_leg
-from .result import EVENT_ORDER, PHASES, TRUTH_COLUMNS, FlightResult
+from .result import EVENT_ORDER, PHASES, FlightResult
 from .setup import SKIP_OUT_MARGIN_M, FlightEnvironment, build_environment, entry_state_q, seed_streams, skip_out_error
+from .truth import bodyfixed_positions, truth_table
 
 __all__ = ["R_TITAN_M", "ThreeDof", "entry_model", "entry_state_q", "event_table", "fly_entry", "integrate",
            "simulate_3dof", "summarise", "tabulate"]
 
 DOP853 = coefficients()
-PHASE_NAMES = np.array([name for name, _ in PHASES], dtype=object)
 
 
 class ThreeDof:
@@ -263,29 +262,12 @@ def tabulate(model: ThreeDof, legs, times: dict, et_grid_s=None) -> pd.DataFrame
         y[after] = np.column_stack([r_q, np.cross([0.0, 0.0, model.omega], r_q), np.full(len(r_q), y_imp[0, 6])])
         phase[after] = 5
     q = eom.row_quantities(t, y, phase, model.p, model.air, model.vt)
-    h = q[:, 0]
-    r_bf = np.einsum("nij,nj->ni", env.bodyfixed_from_q(t), y[:, :3])
-    lat, lon, _ = bodyfixed_to_latlonalt(r_bf)
-    r_eme, v_eme = y[:, :3] @ env.q_from_eme, y[:, 3:6] @ env.q_from_eme
-    st = env.atmosphere.at(h)
-    t0 = times.get("t0", math.nan)
-    df = pd.DataFrame({
-        "et_s": env.et0_s + t, "time_from_t0_s": t - t0, "phase": PHASE_NAMES[phase],
-        "altitude_m": h - env.terrain_height_m, "latitude_deg": lat, "longitude_deg": lon,
-        "x_eme2000_m": r_eme[:, 0], "y_eme2000_m": r_eme[:, 1], "z_eme2000_m": r_eme[:, 2],
-        "vx_eme2000_m_s": v_eme[:, 0], "vy_eme2000_m_s": v_eme[:, 1], "vz_eme2000_m_s": v_eme[:, 2],
-        "airspeed_m_s": q[:, 1], "vertical_speed_m_s": q[:, 2], "mach": q[:, 3],
-        "dynamic_pressure_pa": q[:, 4], "axial_accel_m_s2": q[:, 5],
-        "aoa_deg": np.where(phase <= 1, sc.vehicle.trim_aoa_deg, 0.0),
-        "spin_rate_rpm": np.where(phase < 5, sc.entry.spin_rpm, 0.0),
-        "lateral_accel_y_m_s2": 0.0, "lateral_accel_z_m_s2": 0.0,
-        "pressure_pa": st.pressure_pa, "temperature_k": st.temperature_k, "density_kg_m3": st.density_kg_m3,
-        "speed_of_sound_m_s": st.speed_of_sound_m_s, "molar_mass_kg_mol": st.molar_mass_kg_mol,
-        "x_ch4": st.x_ch4, "x_ar": st.x_ar, "wind_east_m_s": q[:, 6], "wind_north_m_s": q[:, 7],
-        "wind_up_m_s": q[:, 8], "terrain_height_m": env.terrain_height_m, "mass_kg": y[:, 6],
-        "knudsen": q[:, 9], "ground_speed_m_s": q[:, 10],
-    })
-    return df[list(TRUTH_COLUMNS)]
+    return truth_table(env, t, times.get("t0", math.nan), phase, bodyfixed_positions(env, t, y[:, :3]), y[:, :3],
+                       y[:, 3:6], q[:, 0], airspeed=q[:, 1], vertical_speed=q[:, 2], mach=q[:, 3],
+                       dynamic_pressure=q[:, 4], axial_accel=q[:, 5], lateral_accel_y=0.0, lateral_accel_z=0.0,
+                       aoa_deg=np.where(phase <= 1, sc.vehicle.trim_aoa_deg, 0.0),
+                       spin_rpm=np.where(phase < 5, sc.entry.spin_rpm, 0.0), wind_enu=(q[:, 6], q[:, 7], q[:, 8]),
+                       mass=y[:, 6], knudsen=q[:, 9], ground_speed=q[:, 10])
 
 
 def event_table(times: dict, truth: pd.DataFrame, env: FlightEnvironment) -> pd.DataFrame:

@@ -1,0 +1,172 @@
+"""The flight train's bodies and configuration in a 6-DoF mission: each body bound by name to its slices of
+the MuJoCo state; which bodies are attached, welded, parked; deployments, releases and their ejection
+kicks; the masses that change in flight (entry ablation, canopy added mass)."""
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+
+from ..constants import GM_TITAN_M3_S2, R_TITAN_M
+from ..scenario.schema import Scenario
+from . import callback as cb
+from .model import BODIES, COVER, DM, MAIN, PILOT, SHIELD, STAB, FlightModel, Params
+
+
+class Body:
+    """One free body of the train, bound by name once (as dm_control's ``physics.bind`` binds MJCF
+    elements): views of its slices of qpos (``pos``, ``quat``), qvel (``vel``, ``omega``) and qacc, its
+    index in BODIES, MuJoCo body id, qpos and dof addresses, and its block in the callback's table."""
+
+    def __init__(self, fm: FlightModel, name: str):
+        m, d = fm.model, fm.data
+        self.name, self.index = name, BODIES.index(name)
+        self.id = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name)
+        joint = m.body_jntadr[self.id]
+        self.qposadr, self.dofadr = int(m.jnt_qposadr[joint]), int(m.jnt_dofadr[joint])
+        self.qpos = d.qpos[self.qposadr:self.qposadr + 7]
+        self.pos, self.quat = self.qpos[0:3], self.qpos[3:7]
+        self.qvel = d.qvel[self.dofadr:self.dofadr + 6]
+        self.vel, self.omega = self.qvel[0:3], self.qvel[3:6]
+        self.qacc = d.qacc[self.dofadr:self.dofadr + 6]
+        self.table = fm.body(self.index)
+
+    def rot(self) -> np.ndarray:
+        """Body axes (columns) in world axes."""
+        r = np.empty(9)
+        mujoco.mju_quat2Mat(r, self.quat)
+        return r.reshape(3, 3)
+
+
+class Train:
+    """The bodies (``bodies[i]`` for BODIES[i]) and their configuration: ``attached`` (still carried with
+    the DM), ``parked`` (frozen), the welds, and the masses that change in flight."""
+
+    def __init__(self, scenario: Scenario, params: Params, fm: FlightModel):
+        self.sc, self.params, self.fm = scenario, params, fm
+        self.m, self.d = fm.model, fm.data
+        self.bodies = tuple(Body(fm, name) for name in BODIES)
+        self.attached = {DM, SHIELD, COVER, PILOT, MAIN, STAB}
+        self.parked: set[int] = set()
+        # entry ablation: the coefficient (0 until the first ablation step), the drag work per unit mass
+        # so far, and the interface references set by ``entry_reference``
+        self.sigma_abl = 0.0
+        self.work = 0.0
+        self._r0_bf = np.full(3, np.nan)
+        self._v0 = math.nan
+
+    def entry_reference(self, r0_bf, v0_m_s):
+        """The interface state the ablation law is referred to: DM position [m] and airspeed [m/s]."""
+        self._r0_bf, self._v0 = np.asarray(r0_bf, float).copy(), float(v0_m_s)
+
+    def attached_mass(self) -> float:
+        """Physical mass of the bodies still attached [kg]."""
+        return sum(self.fm.physical_mass(i) for i in self.attached)
+
+    def place(self, p_dm, v_dm, rot_dm, w_local):
+        """Place every body rigidly with the DM (stowed offsets), moving with it."""
+        q = np.empty(4)
+        mujoco.mju_mat2Quat(q, rot_dm.ravel())
+        w_w = rot_dm @ w_local
+        for b in self.bodies:
+            s = rot_dm @ self.fm.stowed_pos_of(b.name)
+            b.pos[:] = p_dm + s
+            b.quat[:] = q
+            b.vel[:] = v_dm + np.cross(w_w, s)
+            b.omega[:] = w_local
+        mujoco.mj_forward(self.m, self.d)
+
+    # --- configuration changes ----------------------------------------------------------------
+    def kick(self, i, speed, carriers):
+        """Eject body i along the DM's +x at ``speed`` relative, with the reaction on ``carriers``."""
+        xw = self.bodies[DM].rot()[:, 0]
+        mi = self.fm.physical_mass(i)
+        mc = sum(self.fm.physical_mass(j) for j in carriers)
+        self.bodies[i].vel[:] += speed * xw * mc / (mc + mi)
+        for j in carriers:
+            self.bodies[j].vel[:] -= speed * xw * mi / (mc + mi)
+
+    def deploy(self, i, t, speed, carriers):
+        """Deploy canopy i at t [s]: weld off, aerodynamics on, deployed inertia, ejected (``kick``)."""
+        t_tab = self.fm.table
+        b = self.bodies[i].table
+        self.d.eq_active[self.fm.eq_id[("w_pilot", "w_main", "w_stab")[i - PILOT]]] = 0
+        t_tab[b + cb.B_AERO_ON] = 1.0
+        t_tab[b + cb.B_T_DEPLOY] = t
+        mass = self.fm.physical_mass(i)
+        self.fm.set_mass(i, mass, 0.0, self.fm.deployed_inertia[BODIES[i]])
+        t_tab[b + cb.B_ANG_DAMP] = self.fm.deployed_inertia[BODIES[i]][1] / self.params.canopy_damping_time_s
+        self.fm.commit()
+        self.kick(i, speed, carriers)
+
+    def release(self, i):
+        """Free a stowed rigid part: weld off, own aerodynamics on."""
+        self.d.eq_active[self.fm.eq_id[{SHIELD: "w_shield", COVER: "w_cover"}[i]]] = 0
+        self.fm.table[self.bodies[i].table + cb.B_AERO_ON] = 1.0
+        inertia = self.m.body_inertia[self.bodies[i].id]
+        self.fm.table[self.bodies[i].table + cb.B_ANG_DAMP] = inertia[1] / self.params.canopy_damping_time_s
+        self.attached.discard(i)
+
+    def update_entry_ref(self):
+        """Aero reference of the DM while the shield is on: the CoM of the bodies still welded to it."""
+        welded = [j for j in (DM, SHIELD, STAB, MAIN, COVER, PILOT) if j in self.attached and
+                  (j == DM or self.d.eq_active[self.fm.eq_id[("", "w_shield", "w_cover", "w_pilot", "w_main",
+                                                              "w_stab")[j]]])]
+        ms = [self.fm.physical_mass(j) for j in welded]
+        cm = sum(mj * self.fm.stowed_pos_of(BODIES[j]) for mj, j in zip(ms, welded)) / sum(ms)
+        self.fm.table[cb.H_ENTRY_REF:cb.H_ENTRY_REF + 3] = cm
+
+    def park(self, i):
+        """Freeze a released body: no forces, no motion (it no longer interacts with the probe)."""
+        self.fm.table[self.bodies[i].table + cb.B_ACTIVE] = 0.0
+        self.bodies[i].qvel[:] = 0.0
+        self.parked.add(i)
+        self.attached.discard(i)
+        if i == COVER or i == PILOT:
+            self.fm.release_line(0)
+            for j in (COVER, PILOT):
+                if j not in self.parked:
+                    self.park(j)
+
+    def park_far(self):
+        """Park the released rigid parts and canopies farther than ``park_distance_m`` from the DM."""
+        p = self.bodies[DM].pos
+        for i in (SHIELD, COVER, PILOT, MAIN):
+            if i in self.parked or i in self.attached:
+                continue
+            if np.linalg.norm(self.bodies[i].pos - p) > self.params.park_distance_m:
+                self.park(i)
+
+    # --- masses -------------------------------------------------------------------------------
+    def added_mass(self):
+        """Canopy added mass from the local density and inflation (inertia only)."""
+        v, c = self.sc.vehicle, self.params.canopy_added_mass_coef
+        for i, j, dia in ((PILOT, 0, v.pilot_diameter_m), (MAIN, 1, v.main_diameter_m),
+                          (STAB, 2, v.stabiliser_diameter_m)):
+            if i in self.parked or self.fm.table[self.fm.body(i) + cb.B_AERO_ON] == 0.0:
+                continue
+            rho = float(self.d.userdata[cb.U_RHO])      # at the DM, 10-25 m below (E: < 0.1 %)
+            frac = max(self.d.userdata[cb.U_INFL + j], 0.0)
+            ma = c * rho * 4.0 / 3.0 * math.pi * (0.5 * dia) ** 3 * min(frac, 1.0) ** 1.5
+            m_phys = self.fm.physical_mass(i)
+            if abs(ma - self.fm.table[self.fm.body(i) + cb.B_ADDED]) > 1.0e-3 * (m_phys + ma):
+                self.fm.set_mass(i, m_phys, ma, self.fm.deployed_inertia[BODIES[i]])
+
+    def ablate(self, dt):
+        """Entry ablation from the front shield, dm/dt = -sigma D v (the 3-DoF law, S1's sigma form):
+        m = m0 exp(-sigma W) with W the drag work per unit mass, sigma such that the scenario's
+        ablation_mass_kg is gone when W reaches W_ref = v0^2/2 + GM (1/r_ref - 1/r0), r_ref at
+        ``Params.ablation_ref_altitude_m`` (E: T0 near 160 km, FACTS §3b), i.e. by about s0."""
+        m0, dm = self.fm.mass.entry, self.sc.vehicle.ablation_mass_kg
+        if self.sigma_abl == 0.0:
+            r0 = float(np.linalg.norm(self._r0_bf))
+            r_ref = R_TITAN_M + self.params.ablation_ref_altitude_m
+            w_ref = 0.5 * self._v0 ** 2 + GM_TITAN_M3_S2 * (1.0 / r_ref - 1.0 / r0)
+            self.sigma_abl = math.log(m0 / (m0 - dm)) / w_ref
+            self.work = 0.0
+        m_now = sum(self.fm.physical_mass(i) for i in range(len(BODIES)))
+        drag = float(np.linalg.norm(self.d.userdata[cb.U_FAERO_B:cb.U_FAERO_B + 3]))
+        self.work += drag / m_now * float(self.d.userdata[cb.U_AIRSPEED]) * dt
+        lost = m0 * (1.0 - math.exp(-self.sigma_abl * self.work))
+        self.fm.set_mass(SHIELD, self.fm.mass.shield_entry - lost)

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import NamedTuple
 
 from ..scenario.schema import Events
 from .events import ENTRY, STABILISER, SURFACE
@@ -48,8 +49,7 @@ class Timesteps:
     dense_altitude_m: float = 1500.0     # below this, 20 Hz (1 km arming and impact within 60 s)
 
 
-@dataclass(frozen=True)
-class Clock:
+class Clock(NamedTuple):
     """What the schedule reads of the flight at time ``t`` [s after the interface]: the phase, t0 (inf
     before s0), the DM's altitude above the terrain [m], the foredome's clearance above the undisturbed
     surface [m] (inf before the ground is placed), whether it is placed, the first contact [s] (inf before),

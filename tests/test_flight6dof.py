@@ -150,8 +150,8 @@ def _pendulum_linear(m, phase, altitude_m):
     V, rho, g, cda_c, cda_d = _terminal_speed(m, phase, altitude_m)
     canopy = MAIN if phase == MAIN_NO_SHIELD else STAB
     mc = m.fm.physical_mass(canopy)
-    ma = m.params.canopy_added_mass_coef * rho * 4.0 / 3.0 * math.pi * (0.5 * (
-        m.sc.vehicle.main_diameter_m if canopy == MAIN else m.sc.vehicle.stabiliser_diameter_m)) ** 3
+    ma = m.fm.env.aero.canopy_added_mass_kg(
+        rho, m.sc.vehicle.main_diameter_m if canopy == MAIN else m.sc.vehicle.stabiliser_diameter_m)
     welded = [DM] + ([STAB] if canopy == MAIN else [])
     md = sum(m.fm.physical_mass(i) for i in welded)
     xs = m.fm.stowed_pos_of("stab")[0]

@@ -13,7 +13,6 @@ from hsds_mj.scenario.loader import EVENT_TIMERS, load_scenario, scenario_with
 from hsds_mj.scenario.schema import Events
 from hsds_mj.sequence import (CANOPIES, EVENT_BY_CODE, EVENT_CODES, EVENT_NAMES, EVENTS, PHASE_NAMES, PHASE_START,
                               T0_TIMERS, TIMERS, Phase, after_t0_s, phase_after)
-from hsds_mj.trajectory.result import PHASES
 from hsds_mj.trajectory.three_dof import integrate
 
 
@@ -30,7 +29,6 @@ def test_phases_start_in_event_order():
     assert starts == sorted(starts) and len(PHASE_START) == len(Phase)
     assert [phase_after(PHASE_START[p]) for p in Phase] == list(Phase)
     assert phase_after("s0") == Phase.ENTRY and phase_after("main_inflated") == Phase.MAIN
-    assert PHASES == tuple((p.label, PHASE_START[p]) for p in Phase)
 
 
 def test_event_codes_are_one_based_flight_order_and_invert():

@@ -71,11 +71,9 @@ class Params:
     mortar_speed_m_s: float = 35.0              # pilot ejection, relative to the probe
     main_extraction_m_s: float = 15.0           # main pulled out by the departing back cover
     stab_extraction_m_s: float = 10.0           # stabiliser pulled out by the departing main
-    canopy_added_mass_coef: float = 0.5         # m_a = c rho (4/3) pi (D/2)^3 f^1.5
     canopy_damping_time_s: float = 0.5          # decay time of a canopy's rotation about its CoM
     cover_cd: float = 0.8                       # back cover alone, on the 2.7 m disk
     vane_cl_alpha_per_rad: float = 0.84         # slender-wing pi AR / 2, AR 0.53
-    ablation_ref_altitude_m: float = 160.0e3    # where the entry ablation is complete (FACTS §3b: T0)
     park_distance_m: float = 2000.0             # released bodies farther than this are frozen
     line_impedance: float = 1.0e-3              # solimp d of the line limits: physical spring-damper
 

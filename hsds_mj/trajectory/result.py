@@ -6,11 +6,6 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from ..sequence import PHASE_START, Phase
-
-#: (phase name, the event that starts it) in phase order: the 6-DoF's view of :mod:`hsds_mj.sequence`.
-PHASES = tuple((p.label, PHASE_START[p]) for p in Phase)
-
 #: The truth columns every simulator writes (the contract's first, then extras used by the sensors).
 TRUTH_COLUMNS = (
     "et_s", "time_from_t0_s", "phase", "altitude_m", "latitude_deg", "longitude_deg",

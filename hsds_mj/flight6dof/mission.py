@@ -20,7 +20,7 @@ from ..environment.flight import (SKIP_OUT_MARGIN_M, FlightEnvironment, build_en
 from ..errors import SimulationError
 from ..physics.kinematics import specific_force
 from ..scenario.schema import Scenario
-from ..sequence import PHASE_NAMES
+from ..sequence import PHASE_NAMES, PHASE_START, Phase, phase_after
 from . import callback as cb
 from . import schedule
 from .events import ENTRY, MAIN_NO_SHIELD, MAIN_PHASE, PILOT_PHASE, STABILISER, SURFACE, EventDetector
@@ -171,30 +171,26 @@ class Mission:
         self.times[name] = t
         if name == "t0":
             tr.deploy(PILOT, t, p.mortar_speed_m_s, [DM, SHIELD, COVER, MAIN, STAB])
-            self.phase = PILOT_PHASE
         elif name == "back_cover_release":
             tr.release(COVER)
             tr.attached.discard(PILOT)
             tr.deploy(MAIN, t, p.main_extraction_m_s, [DM, SHIELD, STAB])
             self.fm.set_mass(SHIELD, v.mass_after_back_cover_kg - v.mass_after_front_shield_kg)
             tr.update_entry_ref()
-            self.phase = MAIN_PHASE
         elif name == "front_shield_release":
             tr.release(SHIELD)
             self.fm.table[cb.H_ENTRY_MODE] = 0.0
             self.fm.table[cb.H_VANE_ON] = 1.0
-            self.phase = MAIN_NO_SHIELD
         elif name == "main_release":
             self.fm.release_line(1)
             tr.attached.discard(MAIN)
             tr.deploy(STAB, t, p.stab_extraction_m_s, [DM])
-            self.phase = STABILISER
+        self.phase = phase_after(name)
 
     def configure(self, phase: int, t_s: float):
         """Put the train in the configuration of ``phase`` at time ``t_s``, every canopy of it long inflated,
         and switch the timers off (single-phase runs)."""
-        order = ("t0", "back_cover_release", "front_shield_release", "main_release")
-        for name in order[:phase]:
+        for name in (PHASE_START[Phase(k)] for k in range(Phase.PILOT, min(phase, Phase.STABILISER) + 1)):
             self.fire(name, t_s - 1.0e4)
         if phase >= MAIN_NO_SHIELD:
             for i in (SHIELD, COVER, PILOT) + ((MAIN,) if phase >= STABILISER else ()):

@@ -149,16 +149,17 @@ def entry_model(scenario: Scenario, env: FlightEnvironment, aero: bool = True, g
     return model, y
 
 
-def fly_entry(model: ThreeDof, y, ablation_rtol: float = 1e-4):
-    """Integrate the entry configuration from the interface to s0; returns (leg, event times).
-    The ablation coefficient is refitted to the drag work W that the flown entry did by s0 (ln(m0/m) =
-    sigma W, physics/ablation.py; a few flights) until the mass lost by s0 equals the scenario's
-    ablation_mass_kg within ``ablation_rtol``."""
+def fly_entry(model: ThreeDof, y, ablation_rtol: float = 1e-4, t_end_s: float | None = None):
+    """Integrate the entry configuration from the interface to s0 (at the latest to ``t_end_s``, by default
+    the scenario's max_duration_s); returns (leg, event times). The ablation coefficient is refitted to the
+    drag work W that the flown entry did by s0 (ln(m0/m) = sigma W, physics/ablation.py; a few flights)
+    until the mass lost by s0 equals the scenario's ablation_mass_kg within ``ablation_rtol``."""
     ev, sim, veh = model.sc.events, model.sc.simulation, model.sc.vehicle
+    t_end_s = sim.max_duration_s if t_end_s is None else t_end_s
     target = math.log(veh.mass_entry_kg / (veh.mass_entry_kg - veh.ablation_mass_kg))
     model.p[eom.P_SKIP_CEILING] = model.altitude(y) + SKIP_OUT_MARGIN_M
     for _ in range(6):
-        sol = _solve(model, Phase.ENTRY, 0.0, sim.max_duration_s, y, eom.EVENTS_ENTRY)
+        sol = _solve(model, Phase.ENTRY, 0.0, t_end_s, y, eom.EVENTS_ENTRY)
         if sol.t_events[2].size:
             raise skip_out_error(model.sc, float(sol.t_events[2][0]))
         got = math.log(y[6] / sol.y[6, -1])
@@ -180,11 +181,16 @@ def fly_entry(model: ThreeDof, y, ablation_rtol: float = 1e-4):
     return sol, times
 
 
+#: Longest entry the ablation calibration flies to find s0 [s] (s0 comes ~265 s after the interface): the
+#: calibration is the entry's, whatever duration a 6-DoF run that asks for it is limited to.
+ENTRY_CALIBRATION_MAX_S = 3600.0
+
+
 def entry_ablation_coefficient(scenario: Scenario, env: FlightEnvironment) -> float:
     """The ablation coefficient [s²/m²] calibrated on this model's entry (fly_entry; physics/ablation.py):
     the upstream solution's value, which the 6-DoF engine flies with."""
     model, y = entry_model(scenario, env)
-    fly_entry(model, y)
+    fly_entry(model, y, t_end_s=max(scenario.simulation.max_duration_s, ENTRY_CALIBRATION_MAX_S))
     return model.sigma_abl
 
 
